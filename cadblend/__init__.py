@@ -1,0 +1,47 @@
+"""cadblend: exact B-spline/NURBS blending, Coons and Gordon surfaces for CadQuery and build123d.
+
+The math (``cadblend.nurbs``, constructions) never imports OCP; ``cadblend.occ`` is the adapter
+to OpenCascade and is loaded on first use (``cadblend.occ`` as an attribute works after
+``import cadblend``).
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+from . import errors, tolerance
+from .errors import *  # noqa: F403
+from .nurbs import BSplineCurve, BSplineSurface, Fidelity, PatchSet, make_compatible
+from .tolerance import tolerances
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "BSplineCurve",
+    "BSplineSurface",
+    "Fidelity",
+    "PatchSet",
+    "make_compatible",
+    "tolerances",
+    "errors",
+    "tolerance",
+    "coons",
+    "occ",
+    "bfunctions",
+    "subdivision",
+    "__version__",
+] + errors.__all__
+
+_LAZY = {"occ": ".occ", "bfunctions": ".bfunctions", "subdivision": ".subdivision",
+         "cq": ".cq", "bd": ".bd"}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return importlib.import_module(_LAZY[name], __name__)
+    if name == "coons":
+        from .patches.coons import coons
+
+        return coons
+    raise AttributeError(f"module 'cadblend' has no attribute {name!r}")
