@@ -47,6 +47,7 @@ __all__ = [
     "find_span",
     "basis_functions",
     "basis_derivatives",
+    "basis_matrix",
 ]
 
 
@@ -240,7 +241,10 @@ def _as_params(t: Any, what: str = "parameter") -> np.ndarray:
 def _to_domain(t: np.ndarray, knots: np.ndarray, p: int, n: int, periodic: bool, what: str) -> np.ndarray:
     a, b = knots[p], knots[n]
     if periodic:
-        return a + np.mod(t - a, b - a)
+        # wrap only what lies outside: t = b stays on the last span (as OCCT does), so
+        # one-sided derivatives at the seam agree with it
+        inside = (t >= a) & (t <= b)
+        return t if inside.all() else np.where(inside, t, a + np.mod(t - a, b - a))
     slack = 1e-10 * max(b - a, abs(a), abs(b), 1e-300)
     lo, hi = np.min(t, initial=a), np.max(t, initial=b)
     if lo < a - slack or hi > b + slack:
@@ -349,6 +353,18 @@ def basis_derivatives(
             ders[k] *= fac
             fac *= p - k
     return ders.transpose(0, 2, 1)
+
+
+def basis_matrix(knots: np.ndarray, p: int, n: int, t: np.ndarray, nd: int = 0) -> np.ndarray:
+    """Dense collocation matrices ``B[k, i, j] = b_j^(k)(t_i)`` for ``k <= nd``: ``(nd+1, m, n)``."""
+    span = find_span(knots, p, n, t)
+    D = basis_derivatives(knots, p, span, t, nd)  # (nd+1, m, p+1)
+    B = np.zeros((nd + 1, t.size, n))
+    rows = np.arange(t.size)[:, None]
+    cols = span[:, None] - p + np.arange(p + 1)
+    for k in range(nd + 1):
+        B[k, rows, cols] = D[k]
+    return B
 
 
 def _rational_derivs(A: np.ndarray) -> np.ndarray:
@@ -1145,6 +1161,39 @@ class BSplineSurface:
 
     __call__ = evaluate
 
+    def evaluate_grid(self, u: Any, v: Any, du: int = 0, dv: int = 0) -> np.ndarray:
+        """Points or a partial derivative on the tensor grid ``u x v``: ``(len(u), len(v), dim)``.
+
+        Separable (two dense basis matrices and two matrix products), so a grid costs far less
+        per point than scattered evaluation: this is the tessellation and preview path.
+        """
+        du = _check_order(du, "du")
+        dv = _check_order(dv, "dv")
+        uu = _to_domain(_as_params(u, "u parameter"), self.knots_u, self.degree_u, self.nu,
+                        self.periodic_u, "u parameter")
+        vv = _to_domain(_as_params(v, "v parameter"), self.knots_v, self.degree_v, self.nv,
+                        self.periodic_v, "v parameter")
+        rational = self.weights is not None
+        Bu = basis_matrix(self.knots_u, self.degree_u, self.nu, uu, du)  # (du+1, mu, nu)
+        Bv = basis_matrix(self.knots_v, self.degree_v, self.nv, vv, dv)
+        src = self.homogeneous if rational else self.poles
+        D = src.shape[2]
+        # (Bv @ (Bu @ P)^T): two BLAS products, the point grid is never gathered
+        Pt = np.ascontiguousarray(src.transpose(1, 0, 2)).reshape(self.nv, -1)  # (nv, nu*D)
+
+        def grid(k: int, l: int) -> np.ndarray:
+            tmp = (Bv[l] @ Pt).reshape(vv.size, self.nu, D)  # (mv, nu, D)
+            tmp = np.ascontiguousarray(tmp.transpose(1, 0, 2)).reshape(self.nu, -1)
+            return (Bu[k] @ tmp).reshape(uu.size, vv.size, D)
+
+        if not rational:
+            return grid(du, dv)
+        A = np.empty((du + 1, dv + 1, uu.size, vv.size, D))
+        for k in range(du + 1):
+            for l in range(dv + 1):
+                A[k, l] = grid(k, l)
+        return _rational_derivs_2d(A)[du, dv]
+
     # fast path: per-patch power-basis coefficients in the local parameter of each span
     def _power(self) -> tuple:
         if self._fast is None:
@@ -1389,14 +1438,18 @@ class _Locator:
     """Span lookup for sorted breakpoints: a uniform bucket table plus one correction step
     (falls back to ``searchsorted`` when the breakpoints are too uneven for a small table)."""
 
-    __slots__ = ("breaks", "a", "scale", "lut", "last")
+    __slots__ = ("breaks", "a", "scale", "lut", "last", "uniform", "h")
 
     def __init__(self, breaks: np.ndarray) -> None:
         self.breaks = breaks
         self.a = float(breaks[0])
         self.last = breaks.size - 2
         width = float(breaks[-1] - breaks[0])
-        gap = float(np.min(np.diff(breaks)))
+        steps = np.diff(breaks)
+        gap = float(np.min(steps))
+        # uniform breakpoints (the common case): the span is floor((x - a) / h), no table
+        self.h = width / (self.last + 1)
+        self.uniform = bool(np.all(np.abs(steps - self.h) <= 1e-14 * max(width, 1.0)))
         n_buckets = int(np.ceil(2.0 * width / gap)) if gap > 0 else 0
         if 0 < n_buckets <= 1 << 16:
             self.scale = n_buckets / width
@@ -1409,6 +1462,12 @@ class _Locator:
 
     def __call__(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         br = self.breaks
+        if self.uniform:
+            y = (x - self.a) * (1.0 / self.h)
+            i = y.astype(np.intp)
+            np.clip(i, 0, self.last, out=i)
+            y -= i
+            return i, y, np.full(1, self.h)
         if self.lut is not None:
             j = ((x - self.a) * self.scale).astype(np.intp)
             np.clip(j, 0, self.lut.size - 1, out=j)

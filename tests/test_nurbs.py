@@ -24,8 +24,12 @@ def scipy_curve(c: cb.BSplineCurve):
 
 
 def samples(c: cb.BSplineCurve, m: int = 400) -> np.ndarray:
+    """Parameters across the domain and at every knot. A periodic curve's seam is taken from
+    the start only: at t = b we use the last span (like OCCT), scipy wraps to the first, and
+    one-sided derivatives there differ where the seam is a kink."""
     a, b = c.domain
-    return np.concatenate((np.linspace(a, b, m), np.unique(c.knots[c.degree : c.n + 1])))
+    t = np.concatenate((np.linspace(a, b, m), np.unique(c.knots[c.degree : c.n + 1])))
+    return t[t < b] if c.periodic else t
 
 
 # -- evaluation ------------------------------------------------------------------------------
@@ -220,8 +224,17 @@ def test_bezier_extraction_and_reassembly(c):
         assert np.abs(s(tt) - c(tt)).max() <= 1e-12 * max(c.size(), 1.0)
     joined = cb.BSplineCurve.from_bezier_segments(segs)
     assert _max_move(c, joined, t) <= 1e-12 * max(c.size(), 1.0)
-    # reassembly removes the join knots again: the clamped original's pole count comes back
-    assert joined.n == c.clamped().n
+    # reassembly removes the join knots again (a knot of a very short span may go too, when
+    # removing it moves the curve by less than round-off): never more poles than the original
+    assert joined.n <= c.clamped().n
+
+
+def test_reassembly_restores_pole_count():
+    c = cb.BSplineCurve(3, [0, 0, 0, 0, 0.3, 0.3, 0.6, 1, 1, 1, 1],
+                        np.random.default_rng(2).normal(size=(7, 3)))
+    joined = cb.BSplineCurve.from_bezier_segments(c.bezier_segments())
+    np.testing.assert_array_equal(joined.knots, c.knots)
+    assert np.abs(joined.poles - c.poles).max() < 1e-14
 
 
 def test_split_reparametrize_reverse_segment():
@@ -351,3 +364,15 @@ def test_tolerance_context():
     with pytest.raises(errors.InputError, match="unknown tolerance"):
         with cb.tolerances(nonsense=1):
             pass
+
+
+@pytest.mark.parametrize("rational", [False, True])
+def test_evaluate_grid_equals_scattered(rational):
+    rng = np.random.default_rng(9)
+    s = random_surface(rng, 3, 4, 8, 9, rational=rational)
+    u, v = np.linspace(0, 1, 23), np.sort(rng.uniform(0, 1, 17))
+    U, V = (x.ravel() for x in np.meshgrid(u, v, indexing="ij"))
+    for du, dv in ((0, 0), (1, 0), (0, 1), (2, 1)):
+        g = s.evaluate_grid(u, v, du, dv)
+        ref = s.evaluate(U, V, du, dv).reshape(u.size, v.size, 3)
+        assert np.abs(g - ref).max() <= 1e-11 * max(1.0, np.abs(ref).max())

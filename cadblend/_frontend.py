@@ -1,0 +1,90 @@
+"""What the CadQuery and build123d front ends share: wrap cadblend results in the host's classes.
+
+Both hosts wrap OCP shapes the same way (``Face(topods_face)``, ``shape.wrapped``), so one
+:class:`FrontEnd` serves both; :mod:`cadblend.cq` and :mod:`cadblend.bd` only name the package.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Iterable
+from typing import Any
+
+from .errors import InputError, MissingDependencyError
+from .nurbs import BSplineCurve, BSplineSurface, PatchSet
+
+
+class FrontEnd:
+    """Functions returning ``package``'s Face/Shell/Solid/Edge/Wire objects."""
+
+    def __init__(self, package: str, extra: str) -> None:
+        self.package = package
+        self.extra = extra
+
+    def module(self) -> Any:
+        try:
+            return importlib.import_module(self.package)
+        except ImportError as exc:
+            raise MissingDependencyError(
+                f"this front end needs {self.package}: pip install 'cadblend[{self.extra}]' "
+                f"({exc})") from exc
+
+    def _wrap(self, kind: str, shape: Any) -> Any:
+        return getattr(self.module(), kind)(shape)
+
+    @staticmethod
+    def _occ() -> Any:
+        from . import occ
+
+        return occ
+
+    # -- from cadblend to the host ------------------------------------------------------------
+    def face(self, surface: BSplineSurface) -> Any:
+        """A host ``Face`` of a cadblend surface (exact: same poles, knots and weights)."""
+        return self._wrap("Face", self._occ().to_face(surface))
+
+    def edge(self, curve: BSplineCurve) -> Any:
+        """A host ``Edge`` of a cadblend curve (exact)."""
+        return self._wrap("Edge", self._occ().to_edge(curve))
+
+    def wire(self, curves: Iterable[BSplineCurve]) -> Any:
+        """A host ``Wire`` through consecutive curves."""
+        return self._wrap("Wire", self._occ().to_wire(list(curves)))
+
+    def shell(self, surfaces: PatchSet | Iterable[Any], tol: float | None = None) -> Any:
+        """The sewn ``Shell`` of several surfaces or faces."""
+        return self._wrap("Shell", self._occ().sew(surfaces, tol))
+
+    def solid(self, obj: Any, thickness: float | None = None, tol: float | None = None) -> Any:
+        """A ``Solid``: a closed set of surfaces sewn and closed, or, with ``thickness``, an open
+        surface/face/shell thickened (positive along the surface normal)."""
+        occ = self._occ()
+        if thickness is not None:
+            if isinstance(obj, BSplineSurface):
+                obj = occ.to_face(obj)
+            elif isinstance(obj, (PatchSet, list, tuple)):
+                obj = occ.sew(obj, tol)
+            return self._wrap("Solid", occ.thicken(occ.compat.unwrap(obj), thickness, tol=tol))
+        if isinstance(obj, BSplineSurface):
+            raise InputError("one open surface is not a solid: pass thickness=..., or several "
+                             "surfaces that close up")
+        items = obj if isinstance(obj, (PatchSet, list, tuple)) else [obj]
+        return self._wrap("Solid", occ.make_solid(occ.sew(items, tol, closed=True)))
+
+    # -- from the host to cadblend ------------------------------------------------------------
+    def curve(self, edge: Any) -> BSplineCurve:
+        """The exact B-spline of a host edge or wire (see :func:`cadblend.occ.curve_from`)."""
+        return self._occ().curve_from(edge)
+
+    def surface(self, face: Any) -> BSplineSurface:
+        """The exact B-spline surface of a host face."""
+        return self._occ().surface_from(face)
+
+    # -- constructions returning host objects -------------------------------------------------
+    def coons(self, *edges: Any, thickness: float | None = None) -> Any:
+        """A Coons patch (Lakså (9.38)) of four edges as a host ``Face``, or a thickened
+        ``Solid`` when ``thickness`` is given."""
+        from .patches.coons import coons
+
+        surface = coons(*edges)
+        return self.solid(surface, thickness) if thickness is not None else self.face(surface)

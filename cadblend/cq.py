@@ -1,0 +1,29 @@
+"""CadQuery front end: cadblend surfaces and constructions as ``cq.Face``/``cq.Shell``/
+``cq.Solid``/``cq.Edge``/``cq.Wire`` (CadQuery is imported only when a function is called).
+
+Example::
+
+    import cadquery as cq
+    import cadblend.cq as cbq
+
+    edges = cq.Workplane().polyline([(0, 0), (10, 0), (10, 8), (0, 8)]).close().edges().vals()
+    face = cbq.coons(*edges)                 # cq.Face
+    plate = cbq.coons(*edges, thickness=1)   # cq.Solid
+"""
+
+from __future__ import annotations
+
+from ._frontend import FrontEnd
+
+_fe = FrontEnd("cadquery", "cadquery")
+
+face = _fe.face
+edge = _fe.edge
+wire = _fe.wire
+shell = _fe.shell
+solid = _fe.solid
+curve = _fe.curve
+surface = _fe.surface
+coons = _fe.coons
+
+__all__ = ["face", "edge", "wire", "shell", "solid", "curve", "surface", "coons"]

@@ -1,0 +1,49 @@
+"""Every gallery model is a test: valid (BRepCheck), exact where it says so, watertight."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from cadblend.gallery_runner import find_gallery, format_table, load_script, run_model
+
+GALLERY = find_gallery(Path(__file__).resolve().parent.parent / "gallery")
+MODELS = sorted(p for p in GALLERY.glob("*.py") if not p.name.startswith("_"))
+
+
+@pytest.mark.occ
+@pytest.mark.parametrize("script", MODELS, ids=[p.stem for p in MODELS])
+def test_gallery_model(script, tmp_path):
+    module = load_script(script)
+    res = run_model(script, tmp_path, render=False)
+    assert res.error is None, res.error
+    if not hasattr(module, "build"):  # picture-only entry
+        assert (tmp_path / f"{script.stem}.png").stat().st_size > 10_000
+        return
+    assert res.valid, format_table([res])
+    assert res.watertight is not False, format_table([res])
+    model = res.model
+    fid = model.fidelity
+    assert fid.max_deviation is not None
+    if fid.exact:
+        size = max(s.size() for s in model.surfaces)
+        assert fid.max_deviation <= 1e-12 * size
+    if model.expect_closed:
+        assert res.closed and res.volume > 0
+    assert (tmp_path / f"{script.stem}.step").stat().st_size > 1000
+    assert (tmp_path / f"{script.stem}.stl").stat().st_size > 1000
+
+
+@pytest.mark.occ
+@pytest.mark.render
+def test_gallery_command_writes_files_and_table(tmp_path, capsys):
+    from cadblend.cli import main
+
+    code = main(["gallery", str(GALLERY), "--out", str(tmp_path), "--only", "coons_patch"])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    assert "coons_patch" in out and "max deviation" in out
+    for ext in ("step", "stl", "png"):
+        assert (tmp_path / f"coons_patch.{ext}").stat().st_size > 1000
+    assert (tmp_path / "manifest.json").exists()
