@@ -79,7 +79,9 @@ def main() -> None:
     print(f"\n{'method':48s} {'M points/s':>11s} {'vs scipy':>9s}")
     for name, rate in rows:
         print(f"{name:48s} {rate / 1e6:11.2f} {rate / base:8.1f}x")
-    print(f"(first call builds the power-basis table: {table_build * 1e3:.2f} ms, once per surface)")
+    print(
+        f"(first call builds the power-basis table: {table_build * 1e3:.2f} ms, once per surface)"
+    )
 
 
 if __name__ == "__main__":

@@ -12,7 +12,14 @@ from typing import Any
 
 from . import errors, tolerance
 from .errors import *  # noqa: F403
-from .nurbs import BSplineCurve, BSplineSurface, Fidelity, PatchSet, make_compatible
+from .nurbs import (
+    BSplineCurve,
+    BSplineSurface,
+    Fidelity,
+    PatchSet,
+    make_compatible,
+    make_compatible_surfaces,
+)
 from .tolerance import tolerances
 
 __version__ = "0.1.0"
@@ -23,13 +30,14 @@ __all__ = [
     "Fidelity",
     "PatchSet",
     "make_compatible",
+    "make_compatible_surfaces",
     "tolerances",
     "errors",
     "tolerance",
-    "coons",
-    "occ",
-    "bfunctions",
-    "subdivision",
+    "coons",  # noqa: F405 (lazy, see __getattr__)
+    "occ",  # noqa: F405 (lazy, see __getattr__)
+    "bfunctions",  # noqa: F405 (lazy, see __getattr__)
+    "subdivision",  # noqa: F405 (lazy, see __getattr__)
     "__version__",
 ] + errors.__all__
 

@@ -26,8 +26,8 @@ class FrontEnd:
             return importlib.import_module(self.package)
         except ImportError as exc:
             raise MissingDependencyError(
-                f"this front end needs {self.package}: pip install 'cadblend[{self.extra}]' "
-                f"({exc})") from exc
+                f"this front end needs {self.package}: pip install 'cadblend[{self.extra}]' ({exc})"
+            ) from exc
 
     def _wrap(self, kind: str, shape: Any) -> Any:
         return getattr(self.module(), kind)(shape)
@@ -66,8 +66,10 @@ class FrontEnd:
                 obj = occ.sew(obj, tol)
             return self._wrap("Solid", occ.thicken(occ.compat.unwrap(obj), thickness, tol=tol))
         if isinstance(obj, BSplineSurface):
-            raise InputError("one open surface is not a solid: pass thickness=..., or several "
-                             "surfaces that close up")
+            raise InputError(
+                "one open surface is not a solid: pass thickness=..., or several "
+                "surfaces that close up"
+            )
         items = obj if isinstance(obj, (PatchSet, list, tuple)) else [obj]
         return self._wrap("Solid", occ.make_solid(occ.sew(items, tol, closed=True)))
 

@@ -1,7 +1,7 @@
 """The ``cadblend`` command.
 
-    cadblend gallery [--only NAME ...] [--out DIR] [--no-render] [FOLDER]
-    cadblend version
+cadblend gallery [--only NAME ...] [--out DIR] [--no-render] [FOLDER]
+cadblend version
 """
 
 from __future__ import annotations

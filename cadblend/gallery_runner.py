@@ -20,8 +20,15 @@ from typing import Any
 
 from .nurbs import BSplineSurface, Fidelity
 
-__all__ = ["GalleryModel", "GalleryResult", "find_gallery", "load_script", "run_model",
-           "run_gallery", "render_mesh"]
+__all__ = [
+    "GalleryModel",
+    "GalleryResult",
+    "find_gallery",
+    "load_script",
+    "run_model",
+    "run_gallery",
+    "render_mesh",
+]
 
 
 @dataclasses.dataclass
@@ -59,7 +66,9 @@ class GalleryResult:
     model: Any = dataclasses.field(default=None, repr=False, compare=False)
 
     def to_json(self) -> dict[str, Any]:
-        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "model"}
+        return {
+            f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "model"
+        }
 
     @property
     def ok(self) -> bool:
@@ -68,16 +77,21 @@ class GalleryResult:
 
 def find_gallery(path: str | Path | None = None) -> Path:
     """The gallery folder: ``path``, else ``./gallery``, else the one beside the package source."""
-    candidates = [Path(path)] if path else [Path.cwd() / "gallery",
-                                            Path(__file__).resolve().parent.parent / "gallery"]
+    candidates = (
+        [Path(path)]
+        if path
+        else [Path.cwd() / "gallery", Path(__file__).resolve().parent.parent / "gallery"]
+    )
     for c in candidates:
         if c.is_dir() and any(c.glob("*.py")):
             return c
     from .errors import InputError
 
     raise InputError(
-        "no gallery folder found (looked in: " + ", ".join(str(c) for c in candidates)
-        + "); run `cadblend gallery` from the cadblend checkout or pass the folder")
+        "no gallery folder found (looked in: "
+        + ", ".join(str(c) for c in candidates)
+        + "); run `cadblend gallery` from the cadblend checkout or pass the folder"
+    )
 
 
 def load_script(path: Path) -> Any:
@@ -88,8 +102,9 @@ def load_script(path: Path) -> Any:
     return module
 
 
-def render_mesh(vertices: Any, faces: Any, path: str | Path, *, zebra: bool = False,
-                title: str | None = None) -> bool:
+def render_mesh(
+    vertices: Any, faces: Any, path: str | Path, *, zebra: bool = False, title: str | None = None
+) -> bool:
     """Write a PNG of a triangle mesh with off-screen pyvista (False if pyvista is missing)."""
     try:
         import numpy as np
@@ -107,8 +122,9 @@ def render_mesh(vertices: Any, faces: Any, path: str | Path, *, zebra: bool = Fa
         view = np.array([0.3, -0.4, 0.85])
         stripes = np.sin(40.0 * (n @ (view / np.linalg.norm(view)))) > 0
         mesh.point_data["zebra"] = stripes.astype(float)
-        plotter.add_mesh(mesh, scalars="zebra", cmap="gray", show_scalar_bar=False,
-                         smooth_shading=True)
+        plotter.add_mesh(
+            mesh, scalars="zebra", cmap="gray", show_scalar_bar=False, smooth_shading=True
+        )
     else:
         plotter.add_mesh(mesh, color="#8fb3d9", smooth_shading=True, specular=0.3)
     if title:
@@ -121,8 +137,9 @@ def render_mesh(vertices: Any, faces: Any, path: str | Path, *, zebra: bool = Fa
 
 def run_model(script: Path, out: Path, *, render: bool = True) -> GalleryResult:
     """Build, validate, export and picture one gallery script."""
-    from . import occ
     from exporters import export_step, export_stl, mesh
+
+    from . import occ
 
     name = script.stem
     res = GalleryResult(name)
@@ -177,8 +194,18 @@ def _fmt(x: Any) -> str:
 
 def format_table(results: Sequence[GalleryResult]) -> str:
     head = ("model", "faces", "valid", "watertight", "exact", "max deviation", "seconds")
-    rows = [head] + [(r.name, _fmt(r.faces), _fmt(r.valid), _fmt(r.watertight), _fmt(r.exact),
-                      _fmt(r.max_deviation), f"{r.seconds:.2f}") for r in results]
+    rows = [head] + [
+        (
+            r.name,
+            _fmt(r.faces),
+            _fmt(r.valid),
+            _fmt(r.watertight),
+            _fmt(r.exact),
+            _fmt(r.max_deviation),
+            f"{r.seconds:.2f}",
+        )
+        for r in results
+    ]
     widths = [max(len(row[i]) for row in rows) for i in range(len(head))]
     lines = ["  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)) for row in rows]
     lines.insert(1, "  ".join("-" * w for w in widths))
@@ -188,8 +215,12 @@ def format_table(results: Sequence[GalleryResult]) -> str:
     return "\n".join(lines)
 
 
-def run_gallery(folder: str | Path | None = None, out: str | Path | None = None,
-                only: Sequence[str] | None = None, render: bool = True) -> list[GalleryResult]:
+def run_gallery(
+    folder: str | Path | None = None,
+    out: str | Path | None = None,
+    only: Sequence[str] | None = None,
+    render: bool = True,
+) -> list[GalleryResult]:
     """Run every gallery script (or those named in ``only``); write files and a manifest."""
     gallery = find_gallery(folder)
     out_dir = Path(out) if out else gallery / "out"
@@ -201,8 +232,9 @@ def run_gallery(folder: str | Path | None = None, out: str | Path | None = None,
         if missing:
             from .errors import InputError
 
-            raise InputError(f"no gallery model named {sorted(missing)}; have "
-                             f"{[p.stem for p in scripts]}")
+            raise InputError(
+                f"no gallery model named {sorted(missing)}; have {[p.stem for p in scripts]}"
+            )
         scripts = [p for p in scripts if p.stem in wanted]
     results = []
     for i, script in enumerate(scripts, 1):

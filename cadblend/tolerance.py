@@ -46,7 +46,7 @@ class Tolerances:
 
 
 _current: contextvars.ContextVar[Tolerances] = contextvars.ContextVar(
-    "cadblend_tolerances", default=Tolerances()
+    "cadblend_tolerances", default=Tolerances()  # noqa: B039 (frozen: immutable)
 )
 
 

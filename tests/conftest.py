@@ -6,8 +6,6 @@ from __future__ import annotations
 
 import importlib.util
 
-import pytest
-
 _NEEDS = {"cadquery": "cadquery", "build123d": "build123d", "render": "pyvista", "occ": "OCP"}
 
 
@@ -32,3 +30,8 @@ def pytest_collection_modifyitems(config, items):
     if drop:
         config.hook.pytest_deselected(items=drop)
         items[:] = keep
+
+
+# files that import OCP at module level cannot even be collected without it
+collect_ignore_glob = [] if importlib.util.find_spec("OCP") else [
+    "test_occ*.py", "test_export*.py", "test_coons_occ.py", "test_gallery.py"]

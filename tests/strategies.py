@@ -8,8 +8,15 @@ from hypothesis import strategies as st
 import cadblend as cb
 
 
-def random_knots(rng: np.random.Generator, degree: int, n: int, *, max_mult: int | None = None,
-                 clamped: bool = True, domain=(0.0, 1.0)) -> np.ndarray:
+def random_knots(
+    rng: np.random.Generator,
+    degree: int,
+    n: int,
+    *,
+    max_mult: int | None = None,
+    clamped: bool = True,
+    domain=(0.0, 1.0),
+) -> np.ndarray:
     """A clamped (or unclamped) knot vector for ``n`` poles with random interior knots that may
     repeat up to ``max_mult`` (default: degree)."""
     max_mult = degree if max_mult is None else max_mult
@@ -24,12 +31,22 @@ def random_knots(rng: np.random.Generator, degree: int, n: int, *, max_mult: int
     if clamped:
         return np.concatenate(([a] * (degree + 1), inner_a, [b] * (degree + 1)))
     h = (b - a) / (n_inner + 1)
-    return np.concatenate((a - h * np.arange(degree + 1, 0, -1) + h, inner_a,
-                           b + h * np.arange(degree + 1)))
+    return np.concatenate(
+        (a - h * np.arange(degree + 1, 0, -1) + h, inner_a, b + h * np.arange(degree + 1))
+    )
 
 
-def random_curve(rng: np.random.Generator, degree: int, n: int, *, rational=False, dim=3,
-                 periodic=False, max_mult=None, domain=(0.0, 1.0)) -> cb.BSplineCurve:
+def random_curve(
+    rng: np.random.Generator,
+    degree: int,
+    n: int,
+    *,
+    rational=False,
+    dim=3,
+    periodic=False,
+    max_mult=None,
+    domain=(0.0, 1.0),
+) -> cb.BSplineCurve:
     if periodic:
         # uniform-ish periodic knots: n poles of which degree wrapped; period = domain length
         m = n - degree
@@ -52,8 +69,9 @@ def random_curve(rng: np.random.Generator, degree: int, n: int, *, rational=Fals
     return cb.BSplineCurve(degree, knots, P, w)
 
 
-def random_surface(rng, du, dv, nu, nv, *, rational=False, periodic_u=False, periodic_v=False,
-                   dim=3) -> cb.BSplineSurface:
+def random_surface(
+    rng, du, dv, nu, nv, *, rational=False, periodic_u=False, periodic_v=False, dim=3
+) -> cb.BSplineSurface:
     def kn(p, n, per):
         if not per:
             return random_knots(rng, p, n), n

@@ -70,8 +70,12 @@ def test_any_order_and_orientation():
 
 def test_reproduces_bilinear_patch_exactly():
     P00, P10, P01, P11 = map(np.array, ([0, 0, 0.0], [2, 0, 1.0], [0, 1, 0.5], [2, 1.5, -1.0]))
-    lines = [cb.BSplineCurve.line(P00, P10), cb.BSplineCurve.line(P10, P11),
-             cb.BSplineCurve.line(P11, P01), cb.BSplineCurve.line(P01, P00)]
+    lines = [
+        cb.BSplineCurve.line(P00, P10),
+        cb.BSplineCurve.line(P10, P11),
+        cb.BSplineCurve.line(P11, P01),
+        cb.BSplineCurve.line(P01, P00),
+    ]
     s = cb.coons(*lines)
     assert (s.degree_u, s.degree_v, s.nu, s.nv) == (1, 1, 2, 2)
     u, v = grid()
@@ -85,8 +89,12 @@ def test_reproduces_ruled_and_planar():
     a = random_curve(rng, 3, 7)
     b = random_curve(rng, 2, 5).transformed(offset=[0, 0, 2])
     ends_a, ends_b = a(np.array([0.0, 1.0])), b(np.array([0.0, 1.0]))
-    k = [a, cb.BSplineCurve.line(ends_a[1], ends_b[1]), b.reversed(),
-         cb.BSplineCurve.line(ends_b[0], ends_a[0])]
+    k = [
+        a,
+        cb.BSplineCurve.line(ends_a[1], ends_b[1]),
+        b.reversed(),
+        cb.BSplineCurve.line(ends_b[0], ends_a[0]),
+    ]
     s = cb.coons(*k)
     u, v = grid()
     ruled = (1 - v[:, None]) * a(u) + v[:, None] * b(u)
@@ -101,17 +109,26 @@ def test_cylinder_from_arcs_is_exact_nurbs():
     r = np.sqrt(0.5)
     arc = cb.BSplineCurve(2, [0, 0, 0, 1, 1, 1], [[1, 0, 0], [1, 1, 0], [0, 1, 0]], [1, r, 1])
     top = arc.transformed(offset=[0, 0, 3])
-    s = cb.coons(arc, cb.BSplineCurve.line([0, 1, 0], [0, 1, 3]), top.reversed(),
-                 cb.BSplineCurve.line([1, 0, 3], [1, 0, 0]))
+    s = cb.coons(
+        arc,
+        cb.BSplineCurve.line([0, 1, 0], [0, 1, 3]),
+        top.reversed(),
+        cb.BSplineCurve.line([1, 0, 3], [1, 0, 0]),
+    )
     assert s.is_rational and s.fidelity.exact
     u, v = grid()
     p = s(u, v)
     assert np.abs(np.hypot(p[:, 0], p[:, 1]) - 1).max() < 1e-14
     # differing weights: the product denominator, still exact
-    bulge = cb.BSplineCurve(2, [0, 0, 0, 1, 1, 1], [[1, 0, 3], [1.4, 1.4, 3], [0, 1, 3]],
-                            [1, 0.3, 1])
-    s2 = cb.coons(arc, cb.BSplineCurve.line([0, 1, 0], [0, 1, 3]), bulge.reversed(),
-                  cb.BSplineCurve.line([1, 0, 3], [1, 0, 0]))
+    bulge = cb.BSplineCurve(
+        2, [0, 0, 0, 1, 1, 1], [[1, 0, 3], [1.4, 1.4, 3], [0, 1, 3]], [1, 0.3, 1]
+    )
+    s2 = cb.coons(
+        arc,
+        cb.BSplineCurve.line([0, 1, 0], [0, 1, 3]),
+        bulge.reversed(),
+        cb.BSplineCurve.line([1, 0, 3], [1, 0, 0]),
+    )
     assert s2.fidelity.exact and s2.fidelity.max_deviation < 1e-13
 
 

@@ -10,10 +10,15 @@ from cadblend.gallery_runner import find_gallery, format_table, load_script, run
 
 GALLERY = find_gallery(Path(__file__).resolve().parent.parent / "gallery")
 MODELS = sorted(p for p in GALLERY.glob("*.py") if not p.name.startswith("_"))
+# picture-only entries (render(path), no build()) need pyvista
+PARAMS = [
+    pytest.param(p, id=p.stem, marks=() if "def build(" in p.read_text() else pytest.mark.render)
+    for p in MODELS
+]
 
 
 @pytest.mark.occ
-@pytest.mark.parametrize("script", MODELS, ids=[p.stem for p in MODELS])
+@pytest.mark.parametrize("script", PARAMS)
 def test_gallery_model(script, tmp_path):
     module = load_script(script)
     res = run_model(script, tmp_path, render=False)

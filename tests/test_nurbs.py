@@ -230,8 +230,9 @@ def test_bezier_extraction_and_reassembly(c):
 
 
 def test_reassembly_restores_pole_count():
-    c = cb.BSplineCurve(3, [0, 0, 0, 0, 0.3, 0.3, 0.6, 1, 1, 1, 1],
-                        np.random.default_rng(2).normal(size=(7, 3)))
+    c = cb.BSplineCurve(
+        3, [0, 0, 0, 0, 0.3, 0.3, 0.6, 1, 1, 1, 1], np.random.default_rng(2).normal(size=(7, 3))
+    )
     joined = cb.BSplineCurve.from_bezier_segments(c.bezier_segments())
     np.testing.assert_array_equal(joined.knots, c.knots)
     assert np.abs(joined.poles - c.poles).max() < 1e-14
@@ -251,16 +252,20 @@ def test_split_reparametrize_reverse_segment():
     rv = c.reversed()
     np.testing.assert_allclose(rv(np.linspace(0, 1, 30)), c(np.linspace(1, 0, 30)), atol=1e-14)
     seg = c.segment(0.2, 0.7)
-    np.testing.assert_allclose(seg(np.linspace(0.2, 0.7, 30)), c(np.linspace(0.2, 0.7, 30)),
-                               atol=1e-13)
+    np.testing.assert_allclose(
+        seg(np.linspace(0.2, 0.7, 30)), c(np.linspace(0.2, 0.7, 30)), atol=1e-13
+    )
     # derivative scales with the reparametrisation
     np.testing.assert_allclose(r.evaluate([3.0], 1) * 3.0, c.evaluate([1 / 3], 1), rtol=1e-12)
 
 
 def test_make_compatible():
     rng = np.random.default_rng(11)
-    cs = [random_curve(rng, 2, 5, domain=(0, 3)), random_curve(rng, 3, 7),
-          random_curve(rng, 4, 6, rational=True, domain=(-1, 1))]
+    cs = [
+        random_curve(rng, 2, 5, domain=(0, 3)),
+        random_curve(rng, 3, 7),
+        random_curve(rng, 4, 6, rational=True, domain=(-1, 1)),
+    ]
     out = cb.make_compatible(cs)
     assert {c.degree for c in out} == {4}
     for c in out[1:]:
@@ -349,8 +354,9 @@ def test_bad_input_messages():
         Q[1, 2, 1] = np.inf
         cb.BSplineSurface(2, 2, [0, 0, 0, 1, 1, 1], [0, 0, 0, 1, 1, 1], Q)
     with pytest.raises(errors.WeightError, match="do not match"):
-        cb.BSplineSurface(2, 2, [0, 0, 0, 1, 1, 1], [0, 0, 0, 1, 1, 1], np.zeros((3, 3, 3)),
-                          np.ones((3, 2)))
+        cb.BSplineSurface(
+            2, 2, [0, 0, 0, 1, 1, 1], [0, 0, 0, 1, 1, 1], np.zeros((3, 3, 3)), np.ones((3, 2))
+        )
     # every one of these is also a ValueError and a CadblendError
     assert issubclass(errors.KnotVectorError, ValueError)
     assert issubclass(errors.KnotVectorError, errors.CadblendError)
@@ -376,3 +382,26 @@ def test_evaluate_grid_equals_scattered(rational):
         g = s.evaluate_grid(u, v, du, dv)
         ref = s.evaluate(U, V, du, dv).reshape(u.size, v.size, 3)
         assert np.abs(g - ref).max() <= 1e-11 * max(1.0, np.abs(ref).max())
+
+
+def test_make_compatible_surfaces_then_add_poles():
+    rng = np.random.default_rng(12)
+    a = random_surface(rng, 2, 3, 5, 6)
+    b = random_surface(rng, 3, 1, 6, 4)
+    c = random_surface(rng, 1, 2, 3, 5, periodic_u=False)
+    out = cb.make_compatible_surfaces([a, b, c])
+    for s in out[1:]:
+        assert (s.degree_u, s.degree_v) == (out[0].degree_u, out[0].degree_v)
+        np.testing.assert_array_equal(s.knots_u, out[0].knots_u)
+        np.testing.assert_array_equal(s.knots_v, out[0].knots_v)
+    u, v = rng.uniform(0, 1, 500), rng.uniform(0, 1, 500)
+    for s, o in zip((a, b, c), out, strict=True):
+        assert np.abs(s(u, v) - o(u, v)).max() <= 1e-12 * max(1, s.size())
+    total = cb.BSplineSurface(
+        out[0].degree_u,
+        out[0].degree_v,
+        out[0].knots_u,
+        out[0].knots_v,
+        out[0].poles + out[1].poles - out[2].poles,
+    )
+    assert np.abs(total(u, v) - (a(u, v) + b(u, v) - c(u, v))).max() <= 1e-12 * 10

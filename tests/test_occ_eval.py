@@ -57,5 +57,7 @@ def test_surface_derivatives_equal_occt(s):
                     ref = _xyz(g.DN(float(u[i]), float(v[i]), k, l))
                 scale = max(1.0, np.abs(D[k, l]).max())
                 assert np.abs(D[k, l, i] - ref).max() <= 1e-12 * scale, (k, l)
-                assert np.abs(s.evaluate(u[i:i + 1], v[i:i + 1], k, l)[0] - ref).max() <= \
-                    1e-12 * scale
+                assert (
+                    np.abs(s.evaluate(u[i : i + 1], v[i : i + 1], k, l)[0] - ref).max()
+                    <= 1e-12 * scale
+                )

@@ -36,8 +36,12 @@ def test_exactly_two_setup_commands_and_ci_runs_the_test_one():
     assert gallery.endswith("cadblend gallery")
     assert "pytest" in test and "python3 -m venv" in test
     # .ci/run extracts the test command the same way and runs it verbatim
-    out = subprocess.run(["awk", '/<!-- test-command -->/{getline; getline; print; exit}',
-                          str(ROOT / "README.md")], capture_output=True, text=True, check=True)
+    out = subprocess.run(
+        ["awk", "/<!-- test-command -->/{getline; getline; print; exit}", str(ROOT / "README.md")],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     assert out.stdout.strip() == test
     assert "test_cmd" in (ROOT / ".ci" / "run").read_text()
 

@@ -41,7 +41,9 @@ from ..tolerance import model_size
 __all__ = ["coons", "coons_evaluate", "order_loop"]
 
 
-def order_loop(curves: list[BSplineCurve], tol: float | None = None) -> tuple[list[tuple[int, bool]], list[float]]:
+def order_loop(
+    curves: list[BSplineCurve], tol: float | None = None
+) -> tuple[list[tuple[int, bool]], list[float]]:
     """Arrange four curves into a closed loop: each one's end meets the next one's start.
 
     Tries every order and orientation with curve 0 first and forwards (48 candidates) and keeps
@@ -88,15 +90,23 @@ def order_loop(curves: list[BSplineCurve], tol: float | None = None) -> tuple[li
             )
         raise CompatibilityError(
             "the four boundary curves do not form a closed loop within the tolerance "
-            f"{tol:.3g}: " + "; ".join(parts)
+            f"{tol:.3g}: "
+            + "; ".join(parts)
             + ". Move the curve ends together, or raise the tolerance with "
             "cadblend.tolerances(gap=...)"
         )
     return order, gaps
 
 
-def coons_evaluate(g0: BSplineCurve, g1: BSplineCurve, c0: BSplineCurve, c1: BSplineCurve,
-                   u: np.ndarray, v: np.ndarray, corners: np.ndarray | None = None) -> np.ndarray:
+def coons_evaluate(
+    g0: BSplineCurve,
+    g1: BSplineCurve,
+    c0: BSplineCurve,
+    c1: BSplineCurve,
+    u: np.ndarray,
+    v: np.ndarray,
+    corners: np.ndarray | None = None,
+) -> np.ndarray:
     """The Coons formula (9.38) itself, for curves on ``[0, 1]``: the reference evaluator.
 
     ``corners`` is ``[[P00, P01], [P10, P11]]``; by default taken from ``g0`` and ``g1``.
@@ -109,8 +119,12 @@ def coons_evaluate(g0: BSplineCurve, g1: BSplineCurve, c0: BSplineCurve, c1: BSp
     U, V = u[:, None], v[:, None]
     S1 = (1 - U) * c0.evaluate(v) + U * c1.evaluate(v)
     S2 = (1 - V) * g0.evaluate(u) + V * g1.evaluate(u)
-    S3 = ((1 - U) * (1 - V) * corners[0, 0] + U * (1 - V) * corners[1, 0]
-          + (1 - U) * V * corners[0, 1] + U * V * corners[1, 1])
+    S3 = (
+        (1 - U) * (1 - V) * corners[0, 0]
+        + U * (1 - V) * corners[1, 0]
+        + (1 - U) * V * corners[0, 1]
+        + U * V * corners[1, 1]
+    )
     return S1 + S2 - S3
 
 
@@ -150,11 +164,14 @@ def _direction(pair: tuple[BSplineCurve, BSplineCurve]) -> dict[str, Any]:
         ka = BSplineCurve(a.degree, a.knots, wa[:, None])
         kb = BSplineCurve(b.degree, b.knots, (wb * (wa[0] / wb[0]))[:, None])
         if same:
+
             def D(x, ka=ka):
                 return ka.evaluate(x)[:, 0]
         else:
+
             def D(x, ka=ka, kb=kb):
                 return ka.evaluate(x)[:, 0] * kb.evaluate(x)[:, 0]
+
     p, knots = _target_space(a, extra)
 
     def den(x):
@@ -211,34 +228,56 @@ def coons(c0: Any, c1: Any, c2: Any, c3: Any, *, tol: float | None = None) -> BS
     g0, c1_, g1, c0_ = loop[0], loop[1], loop[2].reversed(), loop[3].reversed()
     g0, g1 = make_compatible([g0, g1])
     c0_, c1_ = make_compatible([c0_, c1_])
-    ends = {k: c.evaluate(np.array([0.0, 1.0])) for k, c in
-            (("g0", g0), ("g1", g1), ("c0", c0_), ("c1", c1_))}
-    P = np.array([[(ends["g0"][0] + ends["c0"][0]) / 2, (ends["g1"][0] + ends["c0"][1]) / 2],
-                  [(ends["g0"][1] + ends["c1"][0]) / 2, (ends["g1"][1] + ends["c1"][1]) / 2]])
+    ends = {
+        k: c.evaluate(np.array([0.0, 1.0]))
+        for k, c in (("g0", g0), ("g1", g1), ("c0", c0_), ("c1", c1_))
+    }
+    P = np.array(
+        [
+            [(ends["g0"][0] + ends["c0"][0]) / 2, (ends["g1"][0] + ends["c0"][1]) / 2],
+            [(ends["g0"][1] + ends["c1"][0]) / 2, (ends["g1"][1] + ends["c1"][1]) / 2],
+        ]
+    )
 
     U = _direction((g0, g1))
     V = _direction((c0_, c1_))
     # homogeneous numerator N(u, v) = S(u, v) D_u(u) D_v(v), as sums of tensor products
-    N = (np.einsum("i,jd->ijd", U["L0"], V["A"]) + np.einsum("i,jd->ijd", U["L1"], V["B"])
-         + np.einsum("id,j->ijd", U["A"], V["L0"]) + np.einsum("id,j->ijd", U["B"], V["L1"]))
-    for (iu, iv), Lu, Lv in (((0, 0), "L0", "L0"), ((1, 0), "L1", "L0"),
-                             ((0, 1), "L0", "L1"), ((1, 1), "L1", "L1")):
+    N = (
+        np.einsum("i,jd->ijd", U["L0"], V["A"])
+        + np.einsum("i,jd->ijd", U["L1"], V["B"])
+        + np.einsum("id,j->ijd", U["A"], V["L0"])
+        + np.einsum("id,j->ijd", U["B"], V["L1"])
+    )
+    for (iu, iv), Lu, Lv in (
+        ((0, 0), "L0", "L0"),
+        ((1, 0), "L1", "L0"),
+        ((0, 1), "L0", "L1"),
+        ((1, 1), "L1", "L1"),
+    ):
         N -= np.einsum("i,j,d->ijd", U[Lu], V[Lv], P[iu, iv])
     W = np.outer(U["D"], V["D"])
     rational = U["rational"] or V["rational"]
     if np.any(W <= 0):
-        raise GeometryError("the Coons patch's common denominator is not positive everywhere; "
-                            "this happens with extreme weights: reparametrise the arcs")
+        raise GeometryError(
+            "the Coons patch's common denominator is not positive everywhere; "
+            "this happens with extreme weights: reparametrise the arcs"
+        )
     poles = N / W[..., None]
-    surf = BSplineSurface(U["degree"], V["degree"], U["knots"], V["knots"], poles,
-                          W if rational else None)
+    surf = BSplineSurface(
+        U["degree"], V["degree"], U["knots"], V["knots"], poles, W if rational else None
+    )
 
     # measure, never assume: against the formula on a grid, and against the input curves
     size = model_size(np.concatenate([c.poles for c in curves]))
     s = np.linspace(0.0, 1.0, 41)
     uu, vv = (x.ravel() for x in np.meshgrid(s, s, indexing="ij"))
-    dev_formula = float(np.max(np.linalg.norm(
-        surf.evaluate(uu, vv) - coons_evaluate(g0, g1, c0_, c1_, uu, vv, P), axis=1)))
+    dev_formula = float(
+        np.max(
+            np.linalg.norm(
+                surf.evaluate(uu, vv) - coons_evaluate(g0, g1, c0_, c1_, uu, vv, P), axis=1
+            )
+        )
+    )
     t = np.linspace(0.0, 1.0, 201)
     z, o = np.zeros_like(t), np.ones_like(t)
     dev_curves = max(
@@ -252,8 +291,10 @@ def coons(c0: Any, c1: Any, c2: Any, c3: Any, *, tol: float | None = None) -> BS
     surf.fidelity = Fidelity(
         exact=exact,
         max_deviation=dev,
-        note=(f"Coons (9.38): {dev_formula:.2g} from the formula on a 41x41 grid, "
-              f"{dev_curves:.2g} from the boundary curves; corner gaps "
-              f"{', '.join(f'{g:.2g}' for g in gaps)}"),
+        note=(
+            f"Coons (9.38): {dev_formula:.2g} from the formula on a 41x41 grid, "
+            f"{dev_curves:.2g} from the boundary curves; corner gaps "
+            f"{', '.join(f'{g:.2g}' for g in gaps)}"
+        ),
     )
     return surf

@@ -1,0 +1,429 @@
+"""Sparse-operator machinery shared by the schemes: COO assembly, the operator cache, the
+multi-level driver, and OpenSubdiv-style crease/boundary vertex rules.
+
+One refinement step is a sparse matrix ``S`` (rows: new vertices, columns: old vertices) and a
+new face list; the new points are ``S @ P`` for control points ``P`` of any dimension. ``S`` is
+built once per topology (and per option set) and cached under a hash of the face lists, so
+re-evaluating a changed control net of the same topology is one sparse product per level.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import threading
+from collections import OrderedDict
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+
+from ._errors import FaceTypeError, MeshError
+from ._mesh import INFINITE_SHARPNESS, Topology, faces_to_output, parse_mesh, parse_sharpness
+
+__all__ = ["Coo", "Step", "run_scheme", "operator_chain", "clear_cache", "cache_info"]
+
+BOUNDARY_MODES = ("edge_only", "edge_and_corner")
+
+
+class Coo:
+    """Accumulates ``(row, col, weight)`` triplets; duplicates are summed on conversion."""
+
+    def __init__(self) -> None:
+        self.r: list[np.ndarray] = []
+        self.c: list[np.ndarray] = []
+        self.w: list[np.ndarray] = []
+
+    def add(self, rows: Any, cols: Any, w: Any) -> None:
+        rows, cols, w = np.broadcast_arrays(
+            np.asarray(rows, dtype=np.int64), np.asarray(cols, dtype=np.int64),
+            np.asarray(w, dtype=float)
+        )
+        if rows.size == 0:
+            return
+        keep = w != 0.0
+        if not keep.all():
+            rows, cols, w = rows[keep], cols[keep], w[keep]
+        self.r.append(rows.reshape(-1))
+        self.c.append(cols.reshape(-1))
+        self.w.append(w.reshape(-1))
+
+    def add_faces(self, topo: Topology, rows: Any, faces: Any, w: Any) -> None:
+        """Add weight ``w`` times the centroid of face ``faces[i]`` to row ``rows[i]``."""
+        rows, faces, w = np.broadcast_arrays(
+            np.asarray(rows, dtype=np.int64), np.asarray(faces, dtype=np.int64),
+            np.asarray(w, dtype=float)
+        )
+        rows, faces, w = rows.reshape(-1), faces.reshape(-1), w.reshape(-1)
+        if topo.uniform:
+            k = topo.face_size
+            cols = topo.fv.reshape(-1, k)[faces]
+            self.add(rows[:, None], cols, (w / k)[:, None])
+            return
+        cnt = topo.sizes[faces]
+        tot = int(cnt.sum())
+        base = np.repeat(topo.starts[faces], cnt)
+        off = np.arange(tot) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+        self.add(np.repeat(rows, cnt), topo.fv[base + off], np.repeat(w / cnt, cnt))
+
+    def csr(self, shape: tuple[int, int]) -> sp.csr_matrix:
+        if self.r:
+            r = np.concatenate(self.r)
+            c = np.concatenate(self.c)
+            w = np.concatenate(self.w)
+        else:
+            r = c = np.zeros(0, np.int64)
+            w = np.zeros(0)
+        idx = np.int32 if max(shape) < 2**31 - 1 else np.int64
+        # coo -> csr sums duplicates and leaves sorted, canonical indices
+        return sp.coo_matrix((w, (r.astype(idx), c.astype(idx))), shape=shape).tocsr()
+
+
+@dataclasses.dataclass
+class Step:
+    """One refinement step: ``new_points = S @ points`` and the new faces (flat)."""
+
+    S: sp.csr_matrix
+    fv: np.ndarray
+    sizes: np.ndarray
+    creases: tuple[np.ndarray, np.ndarray] | None = None
+    corners: tuple[np.ndarray, np.ndarray] | None = None
+    info: dict = dataclasses.field(default_factory=dict)
+
+    @property
+    def faces(self) -> np.ndarray | list[np.ndarray]:
+        return faces_to_output(self.fv, self.sizes)
+
+
+# --------------------------------------------------------------------------- cache
+_CACHE: OrderedDict[tuple, Step] = OrderedDict()
+_CACHE_LOCK = threading.Lock()
+_CACHE_MAX = 48
+_CACHE_MAX_NNZ = 30_000_000  # about 0.5 GB of operators and faces at most
+_STATS = {"hits": 0, "misses": 0}
+
+
+def clear_cache() -> None:
+    """Drop every cached subdivision operator."""
+    with _CACHE_LOCK:
+        _CACHE.clear()
+        _STATS.update(hits=0, misses=0)
+
+
+def cache_info() -> dict:
+    """Cache statistics: ``entries``, ``hits``, ``misses``, ``max_entries``."""
+    with _CACHE_LOCK:
+        nnz = sum(st.S.nnz for st in _CACHE.values())
+        return {"entries": len(_CACHE), "max_entries": _CACHE_MAX, "nnz": nnz, **_STATS}
+
+
+def _raw_key(n_vertices: int, fv: np.ndarray, sizes: np.ndarray) -> str:
+    h = hashlib.blake2b(digest_size=16)
+    h.update(np.int64(n_vertices).tobytes())
+    h.update(np.ascontiguousarray(sizes, dtype=np.int64).tobytes())
+    h.update(np.ascontiguousarray(fv, dtype=np.int64).tobytes())
+    return h.hexdigest()
+
+
+def _tags_key(tags: tuple | None) -> bytes:
+    if tags is None:
+        return b""
+    a, b = tags
+    return np.ascontiguousarray(a).tobytes() + b"|" + np.ascontiguousarray(b).tobytes()
+
+
+def _opts_key(opts: dict) -> tuple:
+    return tuple(sorted((k, repr(v)) for k, v in opts.items()))
+
+
+def _normalise_tags(creases: Any, corners: Any) -> tuple[tuple | None, tuple | None]:
+    """Canonical (pairs, values) / (indices, values) arrays (validated against topology later)."""
+    from collections.abc import Mapping
+
+    def canon(t: Any, two: bool) -> tuple | None:
+        if t is None:
+            return None
+        if isinstance(t, Mapping):
+            k = np.array(list(t.keys()), dtype=np.int64)
+            v = np.array(list(t.values()), dtype=float)
+        else:
+            try:
+                k, v = t
+            except (TypeError, ValueError):
+                raise MeshError(
+                    "creases/corners must be a mapping {edge or vertex: sharpness} or a pair "
+                    "(indices, sharpness values)"
+                ) from None
+            k = np.asarray(k, dtype=np.int64)
+            v = np.asarray(v, dtype=float)
+        k = k.reshape(-1, 2) if two else k.reshape(-1)
+        v = np.broadcast_to(v, (len(k),)).astype(float)
+        if len(k) == 0:
+            return None
+        return k, v
+
+    return canon(creases, True), canon(corners, False)
+
+
+BuildFn = Callable[[Topology, dict, tuple | None, tuple | None, int], Step]
+
+
+def operator_chain(
+    name: str,
+    build: BuildFn,
+    n_vertices: int,
+    fv: np.ndarray,
+    sizes: np.ndarray,
+    levels: int,
+    opts: dict,
+    creases: Any = None,
+    corners: Any = None,
+) -> list[Step]:
+    """The cached list of ``levels`` refinement steps for this topology and options."""
+    if not isinstance(levels, (int, np.integer)) or isinstance(levels, bool) or levels < 0:
+        raise MeshError(f"levels must be an integer >= 0, got {levels!r}")
+    ct, vt = _normalise_tags(creases, corners)
+    base = (name, _raw_key(n_vertices, fv, sizes), _opts_key(opts), _tags_key(ct), _tags_key(vt))
+    steps: list[Step] = []
+    topo: Topology | None = None
+    cur_fv, cur_sizes, cur_n = fv, sizes, n_vertices
+    for level in range(int(levels)):
+        key = (*base, level)
+        with _CACHE_LOCK:
+            st = _CACHE.get(key)
+            if st is not None:
+                _CACHE.move_to_end(key)
+                _STATS["hits"] += 1
+        if st is None:
+            if topo is None:
+                topo = Topology(cur_n, cur_fv, cur_sizes)
+            st = build(topo, opts, ct, vt, level)
+            with _CACHE_LOCK:
+                _STATS["misses"] += 1
+                _CACHE[key] = st
+                total = sum(x.S.nnz + len(x.fv) for x in _CACHE.values())
+                while len(_CACHE) > 1 and (len(_CACHE) > _CACHE_MAX or total > _CACHE_MAX_NNZ):
+                    _, old = _CACHE.popitem(last=False)
+                    total -= old.S.nnz + len(old.fv)
+        topo = None
+        steps.append(st)
+        ct, vt = st.creases, st.corners
+        cur_fv, cur_sizes, cur_n = st.fv, st.sizes, st.S.shape[0]
+    return steps
+
+
+def compose(steps: list[Step], n_vertices: int) -> sp.csr_matrix:
+    """The product ``S_L ... S_1`` (identity for no steps)."""
+    S = sp.identity(n_vertices, format="csr")
+    for st in steps:
+        S = (st.S @ S).tocsr()
+    return S
+
+
+def run_scheme(
+    name: str,
+    build: BuildFn,
+    mesh: Any,
+    levels: int,
+    opts: dict,
+    creases: Any = None,
+    corners: Any = None,
+    output: str = "faces",
+) -> Any:
+    """Parse, build (or fetch) the operators, apply them, and format the output."""
+    v, fv, sizes = parse_mesh(mesh)
+    steps = operator_chain(name, build, len(v), fv, sizes, levels, opts, creases, corners)
+    P = v
+    for st in steps:
+        P = st.S @ P
+    out_fv, out_sizes = (steps[-1].fv, steps[-1].sizes) if steps else (fv, sizes)
+    return format_output(np.asarray(P), out_fv, out_sizes, output)
+
+
+def format_output(P: np.ndarray, fv: np.ndarray, sizes: np.ndarray, output: str) -> Any:
+    if output == "faces":
+        return P, faces_to_output(fv, sizes)
+    if output == "trimesh":
+        from .preview import to_trimesh
+
+        return to_trimesh((P, faces_to_output(fv, sizes)))
+    if output == "triangles":
+        from .preview import triangulate
+
+        return triangulate((P, faces_to_output(fv, sizes)))
+    raise MeshError(f"output must be 'faces', 'triangles' or 'trimesh', got {output!r}")
+
+
+def check_boundary_mode(boundary: str) -> str:
+    if boundary not in BOUNDARY_MODES:
+        raise MeshError(f"boundary must be one of {BOUNDARY_MODES}, got {boundary!r}")
+    return boundary
+
+
+def check_face_size(topo: Topology, k: int, scheme: str, hint: str) -> None:
+    if not (topo.uniform and topo.face_size == k):
+        bad = np.flatnonzero(topo.sizes != k)
+        f = int(bad[0])
+        kind = {3: "triangles", 4: "quads"}[k]
+        raise FaceTypeError(
+            f"{scheme} needs {kind} only, but face {f} has {int(topo.sizes[f])} vertices "
+            f"({len(bad)} of {topo.n_faces} faces are not {kind}); {hint}"
+        )
+
+
+# --------------------------------------------------------------------------- creases
+def decrement(s: np.ndarray) -> np.ndarray:
+    """OpenSubdiv's uniform sharpness subdivision: ``max(s - 1, 0)``, infinite stays infinite."""
+    return np.where(s >= INFINITE_SHARPNESS, INFINITE_SHARPNESS, np.where(s > 1.0, s - 1.0, 0.0))
+
+
+@dataclasses.dataclass
+class VertexRules:
+    """Per-vertex weights of the smooth, corner and crease masks (OpenSubdiv ``Sdc`` rules)."""
+
+    smooth: np.ndarray
+    corner: np.ndarray
+    crease_parent: np.ndarray
+    crease_child: np.ndarray
+    edge_parent: np.ndarray  # edge sharpness at this level (boundary = infinite)
+    edge_child: np.ndarray
+    vertex_parent: np.ndarray
+    vertex_child: np.ndarray
+
+
+def sharpness_at_level(
+    topo: Topology, boundary: str, creases: tuple | None, corners: tuple | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """User edge and vertex sharpness of this level, and the same with boundary interpolation
+    applied (OpenSubdiv ``VTX_BOUNDARY_EDGE_ONLY``: boundary edges are infinitely sharp;
+    ``VTX_BOUNDARY_EDGE_AND_CORNER``: boundary vertices with a single face are infinitely sharp
+    corners too).
+
+    Returns:
+        ``(edge_user, vertex_user, edge, vertex)``.
+    """
+    esu, vsu = parse_sharpness(topo, creases, corners)
+    es = esu.copy()
+    vs = vsu.copy()
+    es[topo.is_boundary_edge] = INFINITE_SHARPNESS
+    if boundary == "edge_and_corner":
+        vs[topo.is_boundary_vertex & (topo.vertex_nfaces == 1)] = INFINITE_SHARPNESS
+    return esu, vsu, es, vs
+
+
+def vertex_rules(topo: Topology, es: np.ndarray, vs: np.ndarray) -> VertexRules:
+    """Classify vertices (smooth/dart/crease/corner) at the parent and child level and blend
+    across a transition with OpenSubdiv's fractional weight (average of the sharpness values
+    that decay to zero; Sdc ``Crease::ComputeFractionalWeightAtVertex``)."""
+    V = topo.n_vertices
+    a, b = topo.edges[:, 0], topo.edges[:, 1]
+    esc = decrement(es)
+    vsc = decrement(vs)
+
+    def nsharp(e: np.ndarray) -> np.ndarray:
+        s = (e > 0).astype(float)
+        return np.bincount(a, s, V) + np.bincount(b, s, V)
+
+    def rule(n: np.ndarray, v: np.ndarray) -> np.ndarray:
+        r = np.minimum(n, 3).astype(np.int64)  # 0 smooth, 1 dart, 2 crease, 3 corner
+        r[v > 0] = 3
+        return r
+
+    rp = rule(nsharp(es), vs)
+    rc = rule(nsharp(esc), vsc)
+    trans_e = np.where((es > 0) & (es <= 1.0), es, 0.0)
+    cnt_e = ((es > 0) & (es <= 1.0)).astype(float)
+    tsum = np.bincount(a, trans_e, V) + np.bincount(b, trans_e, V)
+    tcnt = np.bincount(a, cnt_e, V) + np.bincount(b, cnt_e, V)
+    vt = (vs > 0) & (vsc <= 0)
+    tsum = tsum + np.where(vt, vs, 0.0)
+    tcnt = tcnt + vt
+    w = np.minimum(np.divide(tsum, tcnt, out=np.zeros(V), where=tcnt > 0), 1.0)
+
+    smooth = np.zeros(V)
+    corner = np.zeros(V)
+    cp = np.zeros(V)
+    cc = np.zeros(V)
+    sm = rp <= 1
+    smooth[sm] = 1.0
+    cr = rp == 2
+    same = cr & (rc == 2)
+    cp[same] = 1.0
+    tr = cr & (rc != 2)  # crease -> smooth/dart
+    cp[tr] = w[tr]
+    smooth[tr] += 1.0 - w[tr]
+    co = rp == 3
+    corner[co & (rc == 3)] = 1.0
+    t2 = co & (rc != 3)
+    corner[t2] = w[t2]
+    t2c = t2 & (rc == 2)
+    cc[t2c] = 1.0 - w[t2c]
+    t2s = t2 & (rc <= 1)
+    smooth[t2s] += 1.0 - w[t2s]
+    return VertexRules(smooth, corner, cp, cc, es, esc, vs, vsc)
+
+
+def add_crease_vertex_masks(coo: Coo, topo: Topology, vr: VertexRules) -> None:
+    """The crease mask ``3/4 v + 1/8 (a + b)`` (a, b: the two sharp-edge ends) and the corner
+    mask ``v``, weighted per vertex (identical for Catmull-Clark and Loop)."""
+    a, b = topo.edges[:, 0], topo.edges[:, 1]
+    diag = 0.75 * (vr.crease_parent + vr.crease_child) + vr.corner
+    idx = np.flatnonzero(diag)
+    coo.add(idx, idx, diag[idx])
+    for wv, es in ((vr.crease_parent, vr.edge_parent), (vr.crease_child, vr.edge_child)):
+        if not wv.any():
+            continue
+        e = np.flatnonzero(es > 0)
+        coo.add(a[e], b[e], 0.125 * wv[a[e]])
+        coo.add(b[e], a[e], 0.125 * wv[b[e]])
+
+
+def child_tags(
+    es_user_child: np.ndarray,
+    vs_user_child: np.ndarray,
+    topo: Topology,
+    midpoint_index: np.ndarray,
+) -> tuple[tuple | None, tuple | None]:
+    """Carry decremented user sharpness to the child level: each parent edge ``(a, b)`` with
+    midpoint vertex ``m`` gives child edges ``(a, m)`` and ``(m, b)``; old vertices keep their
+    index."""
+    e = np.flatnonzero(es_user_child > 0)
+    ct = None
+    if e.size:
+        a, b = topo.edges[e, 0], topo.edges[e, 1]
+        m = midpoint_index[e]
+        pairs = np.concatenate([np.stack([a, m], 1), np.stack([m, b], 1)])
+        vals = np.concatenate([es_user_child[e], es_user_child[e]])
+        ct = (pairs, vals)
+    v = np.flatnonzero(vs_user_child > 0)
+    vt = (v, vs_user_child[v]) if v.size else None
+    return ct, vt
+
+
+def operator_for(
+    name: str,
+    build: BuildFn,
+    faces: Any,
+    n_vertices: int | None,
+    levels: int,
+    opts: dict,
+    creases: Any = None,
+    corners: Any = None,
+) -> tuple[sp.csr_matrix, Any]:
+    """``(S, new_faces)`` for a face list: the (composed) refinement operator of ``levels``
+    steps, from the cache when the topology was seen before."""
+    from ._errors import EmptyMeshError
+    from ._mesh import parse_faces
+
+    if hasattr(faces, "faces") and hasattr(faces, "vertices"):
+        n_vertices = len(faces.vertices) if n_vertices is None else n_vertices
+        faces = faces.faces
+    fv, sizes = parse_faces(faces)
+    if len(sizes) == 0:
+        raise EmptyMeshError("empty control mesh: no faces")
+    nv = int(fv.max()) + 1 if n_vertices is None else int(n_vertices)
+    steps = operator_chain(name, build, nv, fv, sizes, levels, opts, creases, corners)
+    S = compose(steps, nv)
+    out = steps[-1].faces if steps else faces_to_output(fv, sizes)
+    return S, out

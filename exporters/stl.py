@@ -1,0 +1,357 @@
+"""Triangle meshes of OCC shapes, and binary STL export that is watertight for valid solids.
+
+:func:`mesh` runs ``BRepMesh_IncrementalMesh`` and collects the triangles itself (every face's
+``Poly_Triangulation``, moved by the face location, flipped for reversed faces), merges
+coincident vertices (within a tolerance far below the deflection) and drops degenerate
+triangles: repeated vertices, and zero-area slivers whose three vertices lie on a line. OCCT
+produces such triangles at sphere poles and at fillet corner blends; left in, they make edges
+used once and four times, and trimesh calls the mesh open (see ``shared/research``, B2).
+
+:func:`export_stl` writes the mesh as binary STL and returns an :class:`STLReport` with the
+watertightness verdicts of both trimesh and manifold3d, which must agree for a solid.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from OCP.BRep import BRep_Tool
+from OCP.BRepMesh import BRepMesh_IncrementalMesh
+from OCP.TopAbs import TopAbs_FACE, TopAbs_REVERSED
+from OCP.TopExp import TopExp_Explorer
+from OCP.TopLoc import TopLoc_Location
+from OCP.TopoDS import TopoDS_Shape
+
+from cadblend.errors import InputError, OCCError
+from cadblend.occ import compat
+
+__all__ = ["mesh", "export_stl", "STLReport", "MeshStats", "check_mesh", "write_binary_stl"]
+
+
+@dataclasses.dataclass(frozen=True)
+class MeshStats:
+    """What the clean-up pass of :func:`mesh` did.
+
+    Attributes:
+        n_raw_triangles: triangles collected from OCCT.
+        n_merged_vertices: vertices removed by merging coincident ones.
+        dropped: degenerate triangles removed (repeated vertex or zero area).
+        faces_without_mesh: OCCT faces that got no triangulation.
+    """
+
+    n_raw_triangles: int
+    n_merged_vertices: int
+    dropped: int
+    faces_without_mesh: int
+
+
+@dataclasses.dataclass(frozen=True)
+class STLReport:
+    """The result of :func:`export_stl`.
+
+    Attributes:
+        path: the file written.
+        n_triangles: triangles in the file.
+        n_vertices: distinct vertices.
+        dropped: degenerate triangles removed before writing.
+        watertight_trimesh: ``trimesh.Trimesh(...).is_watertight``.
+        watertight_manifold: manifold3d accepted the mesh as a closed 2-manifold.
+        manifold_status: manifold3d's status name (``"NoError"`` or the error), or the exception
+            text when the ``Manifold`` could not even be constructed.
+        volume: signed volume of the mesh (divergence theorem).
+        faces_without_mesh: OCCT faces that got no triangulation (0 for a good export).
+    """
+
+    path: Path
+    n_triangles: int
+    n_vertices: int
+    dropped: int
+    watertight_trimesh: bool
+    watertight_manifold: bool
+    manifold_status: str
+    volume: float
+    faces_without_mesh: int
+
+    @property
+    def watertight(self) -> bool:
+        """Both checkers agree that the mesh is closed."""
+        return self.watertight_trimesh and self.watertight_manifold
+
+    def __str__(self) -> str:
+        return (f"{self.path.name}: {self.n_triangles} triangles ({self.dropped} degenerate "
+                f"dropped), watertight trimesh={self.watertight_trimesh} "
+                f"manifold3d={self.watertight_manifold} ({self.manifold_status}), "
+                f"volume {self.volume:.6g}")
+
+
+def _shape(obj: Any) -> TopoDS_Shape:
+    if hasattr(obj, "degree_u"):
+        from cadblend.occ import to_face
+
+        return to_face(obj)
+    s = compat.unwrap(obj)
+    if not isinstance(s, TopoDS_Shape):
+        raise InputError(f"cannot mesh a {type(obj).__name__}; pass a TopoDS shape or a "
+                         "CadQuery/build123d object")
+    if s.IsNull():
+        raise InputError("cannot mesh a null (empty) shape")
+    return s
+
+
+def _raw_triangles(shape: TopoDS_Shape) -> tuple[np.ndarray, np.ndarray, int]:
+    """Nodes and triangles of every face's triangulation, faces kept apart."""
+    verts: list[np.ndarray] = []
+    tris: list[np.ndarray] = []
+    offset = 0
+    missing = 0
+    ex = TopExp_Explorer(shape, TopAbs_FACE)
+    while ex.More():
+        face = compat.as_face(ex.Current())
+        ex.Next()
+        loc = TopLoc_Location()
+        tri = BRep_Tool.Triangulation_s(face, loc)
+        if tri is None or tri.NbTriangles() == 0:
+            missing += 1
+            continue
+        nn, nt = tri.NbNodes(), tri.NbTriangles()
+        pts = np.empty((nn, 3))
+        for i in range(nn):
+            p = tri.Node(i + 1)
+            pts[i] = (p.X(), p.Y(), p.Z())
+        if not loc.IsIdentity():
+            t = loc.Transformation()
+            M = np.array([[t.Value(r, c) for c in range(1, 5)] for r in range(1, 4)])
+            pts = pts @ M[:, :3].T + M[:, 3]
+        idx = np.empty((nt, 3), dtype=np.int64)
+        for i in range(nt):
+            idx[i] = tri.Triangle(i + 1).Get()
+        idx -= 1
+        if face.Orientation() == TopAbs_REVERSED:
+            idx = idx[:, [0, 2, 1]]
+        verts.append(pts)
+        tris.append(idx + offset)
+        offset += nn
+    if not verts:
+        return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64), missing
+    return np.concatenate(verts), np.concatenate(tris), missing
+
+
+def _merge(vertices: np.ndarray, faces: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Merge vertices closer than ``tol`` (connected components of the closeness graph)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    n = len(vertices)
+    if n == 0:
+        return vertices, faces
+    pairs = cKDTree(vertices).query_pairs(tol, output_type="ndarray")
+    if len(pairs) == 0:
+        return vertices, faces
+    g = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    _, labels = connected_components(g, directed=False)
+    # representative = first vertex of each component (keeps exact coordinates)
+    first = np.full(labels.max() + 1, n, dtype=np.int64)
+    np.minimum.at(first, labels, np.arange(n))
+    order = np.argsort(first)
+    new_index = np.empty_like(order)
+    new_index[order] = np.arange(len(order))
+    return vertices[first[order]], new_index[labels][faces]
+
+
+def _drop_degenerate(vertices: np.ndarray, faces: np.ndarray, area_tol: float
+                     ) -> tuple[np.ndarray, int]:
+    if len(faces) == 0:
+        return faces, 0
+    a, b, c = faces[:, 0], faces[:, 1], faces[:, 2]
+    repeated = (a == b) | (b == c) | (a == c)
+    cross = np.cross(vertices[b] - vertices[a], vertices[c] - vertices[a])
+    zero = np.linalg.norm(cross, axis=1) <= 2.0 * area_tol
+    keep = ~(repeated | zero)
+    return faces[keep], int(np.count_nonzero(~keep))
+
+
+def _compact(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    used = np.unique(faces)
+    remap = np.full(len(vertices), -1, dtype=np.int64)
+    remap[used] = np.arange(len(used))
+    return vertices[used], remap[faces]
+
+
+DEFAULT_RELATIVE_DEFLECTION = 2e-4
+
+
+def default_tolerance(shape: Any) -> float:
+    """The default linear deflection: ``2e-4`` of the shape's bounding-box diagonal (0.02 mm on
+    a 100 mm part: finer than printers resolve, and meshed in well under a second)."""
+    from OCP.Bnd import Bnd_Box
+    from OCP.BRepBndLib import BRepBndLib
+
+    box = Bnd_Box()
+    compat.static(BRepBndLib, "Add")(_shape(shape), box, True)
+    if box.IsVoid():
+        raise InputError("mesh: the shape is empty (no bounding box)")
+    lo, hi = box.CornerMin(), box.CornerMax()  # Get() returns a struct OCP 8 cannot convert
+    diag = float(np.linalg.norm([hi.X() - lo.X(), hi.Y() - lo.Y(), hi.Z() - lo.Z()]))
+    return max(DEFAULT_RELATIVE_DEFLECTION * diag, 1e-6)
+
+
+def mesh_with_stats(shape: Any, tolerance: float | None = None, angular_tolerance: float = 0.1,
+                    relative: bool = False) -> tuple[np.ndarray, np.ndarray, MeshStats]:
+    """Like :func:`mesh`, and also say what the clean-up pass did."""
+    if tolerance is None:
+        tolerance = default_tolerance(shape)
+    if not (np.isfinite(tolerance) and tolerance > 0):
+        raise InputError(f"mesh: tolerance must be positive, got {tolerance!r}")
+    if not (np.isfinite(angular_tolerance) and angular_tolerance > 0):
+        raise InputError(f"mesh: angular_tolerance must be positive, got {angular_tolerance!r}")
+    s = _shape(shape)
+    mesher = BRepMesh_IncrementalMesh(s, float(tolerance), bool(relative),
+                                      float(angular_tolerance), False)
+    if not mesher.IsDone():
+        raise OCCError("mesh: BRepMesh_IncrementalMesh failed")
+    V, F, missing = _raw_triangles(s)
+    n_raw = len(F)
+    if len(V):
+        size = float(np.linalg.norm(V.max(axis=0) - V.min(axis=0))) or 1.0
+    else:
+        size = 1.0
+    # nodes shared by two faces come from the same edge polygon and coincide to round-off;
+    # anything closer than 1e-9 of the model (far below any sane deflection) is one vertex
+    merge_tol = max(1e-9 * size, 1e-12)
+    n_before = len(V)
+    V, F = _merge(V, F, merge_tol)
+    F, dropped = _drop_degenerate(V, F, (1e-12 * size) ** 2)
+    V, F = _compact(V, F) if len(F) else (V[:0], F)
+    stats = MeshStats(n_raw, n_before - len(V), dropped, missing)
+    return V, F, stats
+
+
+def mesh(shape: Any, tolerance: float | None = None, angular_tolerance: float = 0.1,
+         relative: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """A clean triangle mesh of a shape.
+
+    Args:
+        shape: a ``TopoDS_Shape``, a CadQuery/build123d object or a cadblend surface.
+        tolerance: linear deflection (model units, or relative to the edge size when
+            ``relative``); default :func:`default_tolerance` (2e-4 of the bounding-box diagonal).
+        angular_tolerance: angular deflection (radians).
+        relative: use a relative linear deflection.
+
+    Returns:
+        ``(vertices (n, 3) float64, faces (m, 3) int64)``: coincident vertices merged,
+        degenerate triangles dropped, triangles oriented by the faces' orientation (outward for a
+        correctly oriented solid).
+
+    Note:
+        Like CadQuery's and build123d's exporters, this stores the triangulation in the shape;
+        ``BRepMesh_IncrementalMesh`` keeps an existing triangulation that is already finer than
+        asked for. Call ``BRepTools.Clean_s(shape)`` first to force a coarser mesh.
+    """
+    V, F, _ = mesh_with_stats(shape, tolerance, angular_tolerance, relative)
+    return V, F
+
+
+def mesh_volume(vertices: np.ndarray, faces: np.ndarray) -> float:
+    """Signed volume enclosed by a triangle mesh (sum of signed tetrahedra)."""
+    if len(faces) == 0:
+        return 0.0
+    a, b, c = (vertices[faces[:, i]] for i in range(3))
+    return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
+
+
+def check_mesh(vertices: np.ndarray, faces: np.ndarray) -> tuple[bool, bool, str]:
+    """Watertightness according to trimesh and to manifold3d.
+
+    Returns:
+        ``(trimesh_watertight, manifold_ok, manifold_status)``.
+    """
+    import trimesh
+
+    tm = trimesh.Trimesh(vertices=vertices, faces=faces, process=False)
+    wt = bool(tm.is_watertight)
+    try:
+        import manifold3d as m3
+    except ImportError as exc:  # pragma: no cover - manifold3d is a dependency
+        return wt, False, f"manifold3d missing: {exc}"
+    try:
+        if hasattr(m3, "Mesh64"):
+            mm = m3.Mesh64(vert_properties=np.ascontiguousarray(vertices, dtype=np.float64),
+                           tri_verts=np.ascontiguousarray(faces, dtype=np.uint64))
+        else:  # pragma: no cover - older manifold3d
+            mm = m3.Mesh(vert_properties=np.ascontiguousarray(vertices, dtype=np.float32),
+                         tri_verts=np.ascontiguousarray(faces, dtype=np.uint32))
+        man = m3.Manifold(mm)
+        status = man.status()
+        name = getattr(status, "name", str(status)).split(".")[-1]
+        ok = name == "NoError" and not man.is_empty()
+        if name == "NoError" and man.is_empty():
+            name = "Empty"
+    except Exception as exc:  # construction itself failed: say so
+        return wt, False, f"Manifold construction failed: {type(exc).__name__}: {exc}"
+    return wt, ok, name
+
+
+def write_binary_stl(path: str | os.PathLike[str], vertices: np.ndarray, faces: np.ndarray,
+                     header: str = "cadblend binary STL") -> Path:
+    """Write triangles as binary STL (little-endian float32, unit normals, zero attributes)."""
+    path = Path(path)
+    tri = vertices[faces].astype(np.float64)
+    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    ln = np.linalg.norm(n, axis=1, keepdims=True)
+    n = np.divide(n, ln, out=np.zeros_like(n), where=ln > 0)
+    rec = np.zeros(len(faces), dtype=np.dtype([("normal", "<f4", (3,)), ("v", "<f4", (3, 3)),
+                                              ("attr", "<u2")]))
+    rec["normal"] = n
+    rec["v"] = tri
+    head = header.encode("ascii", "replace")[:80].ljust(80, b" ")
+    with open(path, "wb") as fh:
+        fh.write(head)
+        fh.write(np.uint32(len(faces)).astype("<u4").tobytes())
+        fh.write(rec.tobytes())
+    return path
+
+
+def export_stl(shape: Any, path: str | os.PathLike[str], *, tolerance: float | None = None,
+               angular_tolerance: float = 0.1, relative: bool = False) -> STLReport:
+    """Write a shape as binary STL after a drop-degenerate / merge-vertices / check pass.
+
+    Args:
+        shape: a ``TopoDS_Shape``, a CadQuery/build123d object or a cadblend surface.
+        path: output file (its folder must exist).
+        tolerance: linear deflection (absolute unless ``relative``); default
+            :func:`default_tolerance`, 2e-4 of the bounding-box diagonal.
+        angular_tolerance: angular deflection in radians; default 0.1.
+        relative: linear deflection relative to edge sizes.
+
+    Returns:
+        An :class:`STLReport` (triangle count, dropped triangles, trimesh and manifold3d
+        watertightness, mesh volume).
+
+    Raises:
+        InputError: bad tolerances, missing folder, empty shape.
+        OCCError: meshing failed or produced no triangles.
+    """
+    path = Path(path)
+    if not path.parent.exists():
+        raise InputError(f"export_stl: the folder {str(path.parent)!r} does not exist")
+    V, F, stats = mesh_with_stats(shape, tolerance, angular_tolerance, relative)
+    if len(F) == 0:
+        raise OCCError("export_stl: meshing produced no triangles")
+    write_binary_stl(path, V, F)
+    wt, ok, status = check_mesh(V, F)
+    return STLReport(
+        path=path,
+        n_triangles=len(F),
+        n_vertices=len(V),
+        dropped=stats.dropped,
+        watertight_trimesh=wt,
+        watertight_manifold=ok,
+        manifold_status=status,
+        volume=mesh_volume(V, F),
+        faces_without_mesh=stats.faces_without_mesh,
+    )
