@@ -207,13 +207,22 @@ def _check_weights(weights: Any, shape: tuple[int, ...], what: str) -> np.ndarra
 def _check_periodic(knots: np.ndarray, p: int, Pw: np.ndarray, what: str) -> None:
     """Check the periodic convention on axis 0 of ``Pw`` (homogeneous poles)."""
     n = Pw.shape[0]
-    if n < 2 * p:
+    need = max(2, p)
+    if n - p < need:
+        # also what OCC needs: with fewer distinct poles than the degree its periodic evaluation
+        # disagrees with the B-spline definition (measured on OCCT 7.9 and 8.0)
         raise KnotVectorError(
-            f"{what}: a periodic spline of degree {p} needs at least {2 * p} poles "
-            f"(p wrapped), got {n}"
+            f"{what}: a periodic spline of degree {p} needs at least {need} distinct poles "
+            f"plus the {p} wrapped ones ({need + p} in all), got {n}"
         )
     T = knots[n] - knots[p]
     m = n - p
+    seam = int(np.count_nonzero(knots[p:n] == knots[p]))
+    if seam > p:
+        raise KnotVectorError(
+            f"{what}: periodic seam knot {knots[p]!r} has multiplicity {seam} > degree {p}; "
+            "the closed curve would break there"
+        )
     d = knots[m:] - knots[: knots.size - m] - T
     scale = max(abs(T), np.max(np.abs(knots)), 1.0)
     if np.max(np.abs(d)) > 1e-10 * scale:
@@ -226,8 +235,8 @@ def _check_periodic(knots: np.ndarray, p: int, Pw: np.ndarray, what: str) -> Non
     size = max(float(np.max(np.abs(Pw))), 1e-300)
     if gap > 1e-12 * size:
         raise PoleError(
-            f"{what}: periodic spline: the last {p} poles must repeat the first {p}; they differ "
-            f"by {gap:.3g}"
+            f"{what}: a periodic spline repeats its first {p} poles at the end; the last {p} "
+            f"differ from them by {gap:.3g}"
         )
 
 
@@ -1410,6 +1419,19 @@ class BSplineSurface:
             False,
             self.fidelity,
         )
+
+    def clamped(self, periodic_too: bool = True) -> BSplineSurface:
+        """The same surface with clamped knot vectors (exact). With ``periodic_too=False`` only
+        the open, unclamped directions are clamped and periodic ones stay periodic."""
+        s = self
+        for is_u in (True, False):
+            k, p, n = ((s.knots_u, s.degree_u, s.nu) if is_u else (s.knots_v, s.degree_v, s.nv))
+            periodic = s.periodic_u if is_u else s.periodic_v
+            done = np.all(k[: p + 1] == k[p]) and np.all(k[n:] == k[n])
+            if (periodic and periodic_too) or (not periodic and not done):
+                k2, p2, Pw = s._open_dir(is_u)
+                s = s._rebuild(is_u, k2, p2, Pw)
+        return s
 
     def insert_knot(self, value: float, direction: str = "u", times: int = 1) -> BSplineSurface:
         """Insert a knot in ``direction`` (exact; a periodic direction is clamped first)."""

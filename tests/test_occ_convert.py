@@ -357,12 +357,12 @@ def fake_curve(**kw):
         (dict(weights=[1, 1, 1]), errors.WeightError, "shape"),
         (dict(degree=26, knots=[0] * 27 + [1] * 27, poles=np.zeros((27, 3))),
          errors.DegreeError, "25"),
-        (dict(degree=0), errors.DegreeError, "1..25"),
+        (dict(degree=0), errors.DegreeError, "at least 1"),
         (dict(degree=2.5), errors.DegreeError, "integer"),
-        (dict(knots=[0, 0, 0, 1, 1, 1, 1]), errors.KnotVectorError, "need 8 knots"),
+        (dict(knots=[0, 0, 0, 1, 1, 1, 1]), errors.KnotVectorError, "= 8"),
         (dict(knots=[0, 0, 0, 0, 1, 1, 0.5, 1]), errors.KnotVectorError, "decrease"),
         (dict(knots=[0, 0, 0, 0, 1, 1, 1, np.nan]), errors.KnotVectorError, "finite"),
-        (dict(knots=[0, 0, 0, 0, 0.5, 0.5, 0.5, 0.5, 1], poles=np.eye(5, 3)),
+        (dict(knots=[0, 0, 0, 0, 0.5, 0.5, 0.5, 0.5, 1, 1, 1, 1], poles=np.eye(8, 3)),
          errors.KnotVectorError, "multiplicity 4"),
         (dict(knots=[0, 0, 0, 0, 0, 1, 1, 1]), errors.KnotVectorError, "empty domain"),
         (dict(degree=1, knots=[0, 0, 0.5, 0.5, 1, 1][:5] + [1], poles=np.eye(4, 3)[:4]),
@@ -408,7 +408,7 @@ def test_bad_surface_rejected_before_occ(occ_forbidden):
         to_geom(types.SimpleNamespace(**{**good, "weights": [[1, -1], [1, 1]]}))
     with pytest.raises(errors.DegreeError, match="25"):
         to_geom(types.SimpleNamespace(**{**good, "degree_v": 30}))
-    with pytest.raises(errors.KnotVectorError, match="need 4 knots"):
+    with pytest.raises(errors.KnotVectorError, match="= 4"):
         to_geom(types.SimpleNamespace(**{**good, "knots_u": [0, 1, 1]}))
 
 

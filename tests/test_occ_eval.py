@@ -61,3 +61,15 @@ def test_surface_derivatives_equal_occt(s):
                     np.abs(s.evaluate(u[i : i + 1], v[i : i + 1], k, l)[0] - ref).max()
                     <= 1e-12 * scale
                 )
+
+
+def test_unclamped_end_with_full_multiplicity_goes_to_occ_clamped():
+    """[0^4, 0.5^4, 1]: a valid cubic on [0, 0.5] for us; OCC would call 0.5 an interior knot of
+    multiplicity 4, so the adapter clamps first (exact) and the curve is unchanged."""
+    P = np.random.default_rng(1).normal(size=(5, 3))
+    c = cb.BSplineCurve(3, [0, 0, 0, 0, 0.5, 0.5, 0.5, 0.5, 1], P)
+    g = cb.occ.to_geom(c)
+    assert (g.FirstParameter(), g.LastParameter()) == (0.0, 0.5)
+    t = np.linspace(0, 0.5, 21)
+    occ_pts = np.array([_xyz(g.Value(float(x))) for x in t])
+    assert np.abs(occ_pts - c(t)).max() < 1e-14

@@ -67,7 +67,6 @@ from OCP.TopoDS import TopoDS_Edge, TopoDS_Face, TopoDS_Shape, TopoDS_Wire
 
 from .. import tolerance as _tol
 from ..errors import (
-    DegreeError,
     ExactnessError,
     GeometryError,
     InputError,
@@ -90,7 +89,6 @@ __all__ = [
     "surface_data",
 ]
 
-MAX_DEGREE = 25  # Geom_BSplineCurve::MaxDegree() on OCCT 7.9 and 8.0
 
 
 # ============================================================================================
@@ -144,218 +142,89 @@ class SurfaceData:
 # ============================================================================================
 
 
-def _check_degree(degree: Any, where: str) -> int:
-    if isinstance(degree, bool) or not isinstance(degree, (int, np.integer)):
-        if isinstance(degree, (float, np.floating)) and float(degree).is_integer():
-            degree = int(degree)
-        else:
-            raise DegreeError(f"{where}: degree must be an integer, got {degree!r}")
-    degree = int(degree)
-    if degree < 1 or degree > MAX_DEGREE:
-        raise DegreeError(
-            f"{where}: degree {degree} is outside 1..{MAX_DEGREE}, the range OpenCascade accepts; "
-            + ("split or approximate the spline" if degree > MAX_DEGREE else "use degree >= 1")
-        )
-    return degree
-
-
-def _check_knots(knots: Any, degree: int, n: int, periodic: bool, where: str) -> np.ndarray:
-    try:
-        t = np.asarray(knots, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise KnotVectorError(f"{where}: knots are not numbers ({exc})") from None
-    if t.ndim != 1:
-        raise KnotVectorError(f"{where}: knot vector must be 1-D, got shape {t.shape}")
-    if len(t) != n + degree + 1:
-        raise KnotVectorError(
-            f"{where}: {n} poles of degree {degree} need {n + degree + 1} knots "
-            f"(a full knot vector with repeats), got {len(t)}"
-        )
-    bad = np.flatnonzero(~np.isfinite(t))
-    if bad.size:
-        raise KnotVectorError(f"{where}: knot {bad[0]} is {t[bad[0]]}; knots must be finite")
-    dt = np.diff(t)
-    if np.any(dt < 0):
-        i = int(np.flatnonzero(dt < 0)[0])
-        raise KnotVectorError(
-            f"{where}: knots decrease at index {i}: {t[i]!r} > {t[i + 1]!r}; sort them"
-        )
+def _occ_limits(knots: np.ndarray, degree: int, where: str) -> None:
+    """What OpenCascade refuses beyond cadblend's own validation (``nurbs``): distinct knots
+    closer than the knot tolerance (OCC merges or rejects them)."""
     tol = _tol.current().knot
-    lo, hi = t[degree], t[n]
-    # for a periodic spline only one period [t_p, t_n] is independent data
-    span = slice(degree, n + 1) if periodic else slice(0, len(t))
-    dts = np.diff(t[span])
-    close = np.flatnonzero((dts > 0) & (dts <= tol))
+    dt = np.diff(knots)
+    close = np.flatnonzero((dt > 0) & (dt <= tol))
     if close.size:
-        i = int(close[0]) + span.start
+        i = int(close[0])
         raise KnotVectorError(
-            f"{where}: knots {t[i]!r} and {t[i + 1]!r} differ by {t[i + 1] - t[i]:.3g} <= knot "
+            f"{where}: knots {knots[i]!r} and {knots[i + 1]!r} differ by {dt[i]:.3g} <= knot "
             f"tolerance {tol:g}; make them equal (a repeated knot) or move them apart"
         )
-    if not hi > lo:
-        raise KnotVectorError(
-            f"{where}: empty domain [t_p, t_n] = [{lo!r}, {hi!r}] (degree {degree}, {n} poles)"
-        )
-    if periodic:
-        vals, counts = _periodic_mults(t, degree)
-    else:
-        vals, counts = np.unique(t, return_counts=True)
-    for v, c in zip(vals, counts, strict=True):
-        interior = lo < v < hi
-        first_or_last = v == vals[0] or v == vals[-1]
-        limit = degree if (periodic or not first_or_last) else degree + 1
-        if c > limit:
-            kind = "interior" if interior else ("periodic end" if periodic else "end")
-            raise KnotVectorError(
-                f"{where}: {kind} knot {v!r} has multiplicity {c} > {limit} "
-                f"(degree {degree}); OpenCascade rejects it"
-            )
-    if periodic:
-        m = n - degree
-        if m < max(2, degree):
-            # measured on OCCT 7.9/8.0: with fewer distinct poles than the degree, OCC's periodic
-            # evaluation disagrees with the B-spline definition (e.g. degree 4, 2 poles)
-            raise KnotVectorError(
-                f"{where}: a periodic spline of degree {degree} needs at least {max(2, degree)} "
-                f"distinct poles (plus the {degree} wrapped ones), got {m}; OpenCascade evaluates "
-                "shorter periodic splines wrongly. Insert knots or lower the degree"
-            )
-        period = hi - lo
-        shift = t[m:] - t[: len(t) - m]
-        err = np.abs(shift - period)
-        if err.max() > max(tol, 8 * np.finfo(float).eps * max(abs(lo), abs(hi), period)):
-            j = int(np.argmax(err))
-            raise KnotVectorError(
-                f"{where}: periodic knot vector must satisfy t[j+{m}] = t[j] + T (T = {period!r}); "
-                f"at j = {j}: t[{j + m}] - t[{j}] = {shift[j]!r}, off by {err[j]:.3g}"
-            )
-    return t
 
 
-def _check_poles(poles: Any, shape_lead: tuple[int, ...] | None, where: str) -> np.ndarray:
-    try:
-        P = np.asarray(poles, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise PoleError(f"{where}: poles are not numbers ({exc})") from None
-    if shape_lead is not None and P.ndim != len(shape_lead) + 1:
-        raise PoleError(f"{where}: poles must have shape {('n',) * len(shape_lead) + ('dim',)}, "
-                        f"got {P.shape}")
-    if P.shape[-1] not in (2, 3):
-        raise PoleError(f"{where}: poles must be 2-D or 3-D points, got dimension {P.shape[-1]}")
-    bad = ~np.isfinite(P).all(axis=-1)
-    if bad.any():
-        idx = tuple(int(i) for i in np.argwhere(bad)[0])
-        raise PoleError(
-            f"{where}: pole {idx if len(idx) > 1 else idx[0]} is {P[idx].tolist()}; "
-            "poles must be finite (no NaN/inf)"
-        )
-    return P
+def _occ_poles(poles: np.ndarray, weights: np.ndarray | None, where: str) -> None:
+    if poles.shape[-1] not in (2, 3):
+        raise PoleError(f"{where}: poles must be 2-D or 3-D points, got dimension "
+                        f"{poles.shape[-1]}")
+    # OCC refuses weights below gp::Resolution() and ratios that make evaluation meaningless
+    if weights is not None and (weights.min() <= 1e-290 or weights.max() / weights.min() > 1e200):
+        raise WeightError(f"{where}: weights span [{weights.min():g}, {weights.max():g}]; "
+                          "rescale them")
 
 
-def _check_weights(weights: Any, shape: tuple[int, ...], where: str) -> np.ndarray | None:
-    if weights is None:
-        return None
-    try:
-        w = np.asarray(weights, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise WeightError(f"{where}: weights are not numbers ({exc})") from None
-    if w.shape != shape:
-        raise WeightError(f"{where}: weights must have shape {shape} (one per pole), got {w.shape}")
-    bad = ~(np.isfinite(w) & (w > 0))
-    if bad.any():
-        idx = tuple(int(i) for i in np.argwhere(bad)[0])
-        raise WeightError(
-            f"{where}: weight {idx if len(idx) > 1 else idx[0]} is {w[idx]!r}; weights must be "
-            "finite and strictly positive"
-        )
-    # OCC refuses weights below gp::Resolution() and ratios that make evaluation meaningless.
-    if w.min() <= 1e-290 or w.max() / w.min() > 1e200:
-        raise WeightError(f"{where}: weights span [{w.min():g}, {w.max():g}]; rescale them")
-    return w
-
-
-def _check_wrap(P: np.ndarray, w: np.ndarray | None, degree: int, axis: int, where: str) -> None:
-    """A periodic spline's last ``degree`` poles (and weights) must repeat its first ``degree``."""
-    n = P.shape[axis]
-    head = np.take(P, range(degree), axis=axis)
-    tail = np.take(P, range(n - degree, n), axis=axis)
-    size = _tol.model_size(P)
-    limit = _tol.scaled(_tol.current().exact, size)
-    dev = np.linalg.norm(head - tail, axis=-1)
-    if dev.max() > limit:
-        idx = np.unravel_index(int(np.argmax(dev)), dev.shape)
-        k = int(idx[axis])
-        raise PoleError(
-            f"{where}: a periodic spline repeats its first {degree} poles at the end; pole "
-            f"{n - degree + k} differs from pole {k} by {dev.max():.3g} (allowed {limit:.1g})"
-        )
-    if w is not None:
-        wh = np.take(w, range(degree), axis=axis)
-        wt = np.take(w, range(n - degree, n), axis=axis)
-        if np.max(np.abs(wh - wt)) > _tol.current().exact * np.max(w):
-            raise WeightError(f"{where}: periodic weights must repeat like the poles")
+def _needs_clamp(knots: np.ndarray, degree: int) -> bool:
+    """OCC allows unclamped knot vectors, but counts every distinct knot but the first and last
+    as interior (multiplicity <= degree). An unclamped vector whose domain end is a knot of
+    multiplicity degree + 1 breaks that; clamping it (exact) first keeps the same curve."""
+    _, counts = np.unique(knots, return_counts=True)
+    return bool(np.any(counts[1:-1] > degree))
 
 
 def curve_data(obj: Any, where: str = "curve") -> CurveData:
-    """Validate anything with ``degree``, ``knots``, ``poles`` (``weights``, ``periodic`` optional).
+    """Validate a ``cadblend.BSplineCurve`` (or any object with its attributes) for OCC.
 
-    Args:
-        obj: a ``cadblend.BSplineCurve`` or any object with the same attributes.
-        where: a name for error messages.
-
-    Returns:
-        The checked arrays.
+    The checks are ``BSplineCurve``'s own (degree, knots, poles, weights, periodic wrap) plus
+    what OpenCascade refuses besides (:func:`_occ_limits`, 2-D/3-D points, weight range).
 
     Raises:
         DegreeError, KnotVectorError, PoleError, WeightError: on bad input (before OCC is called).
     """
-    try:
-        degree, knots, poles = obj.degree, obj.knots, obj.poles
-    except AttributeError as exc:
-        raise InputError(f"{where}: expected a B-spline curve (degree, knots, poles), "
-                         f"got {type(obj).__name__}") from exc
-    periodic = bool(getattr(obj, "periodic", False))
-    p = _check_degree(degree, where)
-    P = _check_poles(poles, (0,), where)
-    n = len(P)
-    if n < p + 1:
-        raise PoleError(f"{where}: degree {p} needs at least {p + 1} poles, got {n}")
-    t = _check_knots(knots, p, n, periodic, where)
-    w = _check_weights(getattr(obj, "weights", None), (n,), where)
-    if periodic:
-        _check_wrap(P, w, p, 0, where)
-    return CurveData(p, t, P, w, periodic)
+    nurbs = _nurbs()
+    if not isinstance(obj, nurbs.BSplineCurve):
+        try:
+            degree, knots, poles = obj.degree, obj.knots, obj.poles
+        except AttributeError as exc:
+            raise InputError(f"{where}: expected a B-spline curve (degree, knots, poles), "
+                             f"got {type(obj).__name__}") from exc
+        obj = nurbs.BSplineCurve(degree, knots, poles, getattr(obj, "weights", None),
+                                 bool(getattr(obj, "periodic", False)), name=where)
+    if not obj.periodic and _needs_clamp(obj.knots, obj.degree):
+        obj = obj.clamped()
+    _occ_poles(obj.poles, obj.weights, where)
+    _occ_limits(obj.knots[obj.degree : obj.n + 1] if obj.periodic else obj.knots, obj.degree,
+                where)
+    return CurveData(obj.degree, obj.knots, obj.poles, obj.weights, obj.periodic)
 
 
 def surface_data(obj: Any, where: str = "surface") -> SurfaceData:
-    """Validate anything with the attributes of a ``cadblend.BSplineSurface``.
+    """Validate a ``cadblend.BSplineSurface`` (or any object with its attributes) for OCC.
 
     Raises:
         DegreeError, KnotVectorError, PoleError, WeightError: on bad input (before OCC is called).
     """
-    try:
-        du, dv = obj.degree_u, obj.degree_v
-        ku, kv, poles = obj.knots_u, obj.knots_v, obj.poles
-    except AttributeError as exc:
-        raise InputError(f"{where}: expected a B-spline surface (degree_u, degree_v, knots_u, "
-                         f"knots_v, poles), got {type(obj).__name__}") from exc
-    pu = bool(getattr(obj, "periodic_u", False))
-    pv = bool(getattr(obj, "periodic_v", False))
-    du = _check_degree(du, where + " (u)")
-    dv = _check_degree(dv, where + " (v)")
-    P = _check_poles(poles, (0, 0), where)
-    nu, nv = P.shape[:2]
-    if nu < du + 1 or nv < dv + 1:
-        raise PoleError(f"{where}: degrees ({du}, {dv}) need at least {du + 1} x {dv + 1} poles, "
-                        f"got {nu} x {nv}")
-    tu = _check_knots(ku, du, nu, pu, where + " (u)")
-    tv = _check_knots(kv, dv, nv, pv, where + " (v)")
-    w = _check_weights(getattr(obj, "weights", None), (nu, nv), where)
-    if pu:
-        _check_wrap(P, w, du, 0, where + " (u)")
-    if pv:
-        _check_wrap(P, w, dv, 1, where + " (v)")
-    return SurfaceData(du, dv, tu, tv, P, w, pu, pv)
+    nurbs = _nurbs()
+    if not isinstance(obj, nurbs.BSplineSurface):
+        try:
+            args = (obj.degree_u, obj.degree_v, obj.knots_u, obj.knots_v, obj.poles)
+        except AttributeError as exc:
+            raise InputError(f"{where}: expected a B-spline surface (degree_u, degree_v, "
+                             f"knots_u, knots_v, poles), got {type(obj).__name__}") from exc
+        obj = nurbs.BSplineSurface(*args, getattr(obj, "weights", None),
+                                   bool(getattr(obj, "periodic_u", False)),
+                                   bool(getattr(obj, "periodic_v", False)), name=where)
+    if (not obj.periodic_u and _needs_clamp(obj.knots_u, obj.degree_u)) or (
+            not obj.periodic_v and _needs_clamp(obj.knots_v, obj.degree_v)):
+        obj = obj.clamped(periodic_too=False)
+    _occ_poles(obj.poles, obj.weights, where)
+    for k, p, n, per, d in ((obj.knots_u, obj.degree_u, obj.nu, obj.periodic_u, "u"),
+                            (obj.knots_v, obj.degree_v, obj.nv, obj.periodic_v, "v")):
+        _occ_limits(k[p : n + 1] if per else k, p, f"{where} ({d})")
+    return SurfaceData(obj.degree_u, obj.degree_v, obj.knots_u, obj.knots_v, obj.poles,
+                       obj.weights, obj.periodic_u, obj.periodic_v)
 
 
 # ============================================================================================
