@@ -593,12 +593,39 @@ def _reparam_knots(knots: np.ndarray, p: int, n: int, a: float, b: float) -> np.
     return out
 
 
+def _affine(P: np.ndarray, matrix: Any, offset: Any) -> np.ndarray:
+    """``P A^T + v`` on the last axis (affine maps act on B-splines through their poles)."""
+    if matrix is not None:
+        P = P @ np.asarray(matrix, dtype=float).T
+    if offset is not None:
+        P = P + np.asarray(offset, dtype=float)
+    return P
+
+
+class _Spline:
+    """What curves and surfaces share: dimension, rationality, model size."""
+
+    __slots__ = ()
+
+    @property
+    def dim(self) -> int:
+        return self.poles.shape[-1]
+
+    @property
+    def is_rational(self) -> bool:
+        return self.weights is not None
+
+    def size(self) -> float:
+        """Bounding-box diagonal of the control net (the model size for tolerances)."""
+        return model_size(self.poles)
+
+
 # ------------------------------------------------------------------------------------------------
 # curves
 # ------------------------------------------------------------------------------------------------
 
 
-class BSplineCurve:
+class BSplineCurve(_Spline):
     """A B-spline or NURBS curve ``c(t) = Σ b_{p,i}(t) w_i x_i / Σ b_{p,i}(t) w_i`` (Lakså (6.24)).
 
     Args:
@@ -683,14 +710,6 @@ class BSplineCurve:
         return self.poles.shape[0]
 
     @property
-    def dim(self) -> int:
-        return self.poles.shape[1]
-
-    @property
-    def is_rational(self) -> bool:
-        return self.weights is not None
-
-    @property
     def domain(self) -> tuple[float, float]:
         return float(self.knots[self.degree]), float(self.knots[self.n])
 
@@ -701,10 +720,6 @@ class BSplineCurve:
             w = np.ones(self.n) if self.weights is None else self.weights
             self._Pw = np.concatenate((self.poles * w[:, None], w[:, None]), axis=1)
         return self._Pw
-
-    def size(self) -> float:
-        """Bounding-box diagonal of the control polygon (the model size for tolerances)."""
-        return model_size(self.poles)
 
     def is_closed(self, tol: float | None = None) -> bool:
         """True when the ends coincide (within ``tol``, default ``tolerance.gap``)."""
@@ -982,11 +997,7 @@ class BSplineCurve:
 
     def transformed(self, matrix: Any = None, offset: Any = None) -> BSplineCurve:
         """Affine image ``A x + v`` (Lakså §6.2.2 item 8: applied to the poles, exact)."""
-        P = self.poles
-        if matrix is not None:
-            P = P @ np.asarray(matrix, dtype=float).T
-        if offset is not None:
-            P = P + np.asarray(offset, dtype=float)
+        P = _affine(self.poles, matrix, offset)
         return BSplineCurve(
             self.degree, self.knots, P, self.weights, self.periodic, fidelity=self.fidelity
         )
@@ -1094,7 +1105,7 @@ def make_compatible(
 # ------------------------------------------------------------------------------------------------
 
 
-class BSplineSurface:
+class BSplineSurface(_Spline):
     """A tensor-product B-spline or NURBS surface (Lakså (9.36), §6.6).
 
     Args:
@@ -1206,14 +1217,6 @@ class BSplineSurface:
         return self.poles.shape[1]
 
     @property
-    def dim(self) -> int:
-        return self.poles.shape[2]
-
-    @property
-    def is_rational(self) -> bool:
-        return self.weights is not None
-
-    @property
     def domain(self) -> tuple[tuple[float, float], tuple[float, float]]:
         return (
             (float(self.knots_u[self.degree_u]), float(self.knots_u[self.nu])),
@@ -1226,9 +1229,6 @@ class BSplineSurface:
             w = np.ones(self.poles.shape[:2]) if self.weights is None else self.weights
             self._Pw = np.concatenate((self.poles * w[..., None], w[..., None]), axis=2)
         return self._Pw
-
-    def size(self) -> float:
-        return model_size(self.poles)
 
     def __repr__(self) -> str:
         kind = "NURBS" if self.is_rational else "B-spline"
@@ -1599,11 +1599,8 @@ class BSplineSurface:
         )
 
     def transformed(self, matrix: Any = None, offset: Any = None) -> BSplineSurface:
-        P = self.poles
-        if matrix is not None:
-            P = P @ np.asarray(matrix, dtype=float).T
-        if offset is not None:
-            P = P + np.asarray(offset, dtype=float)
+        """Affine image ``A x + v`` of the surface (applied to the poles, exact)."""
+        P = _affine(self.poles, matrix, offset)
         return BSplineSurface(
             self.degree_u,
             self.degree_v,
