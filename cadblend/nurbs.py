@@ -1425,7 +1425,7 @@ class BSplineSurface(_Spline):
         the open, unclamped directions are clamped and periodic ones stay periodic."""
         s = self
         for is_u in (True, False):
-            k, p, n = ((s.knots_u, s.degree_u, s.nu) if is_u else (s.knots_v, s.degree_v, s.nv))
+            k, p, n = (s.knots_u, s.degree_u, s.nu) if is_u else (s.knots_v, s.degree_v, s.nv)
             periodic = s.periodic_u if is_u else s.periodic_v
             done = np.all(k[: p + 1] == k[p]) and np.all(k[n:] == k[n])
             if (periodic and periodic_too) or (not periodic and not done):
