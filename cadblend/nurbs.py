@@ -1683,7 +1683,7 @@ def _bernstein_to_centered_power(p: int) -> np.ndarray:
     return M
 
 
-_CHUNK = 8192
+_CHUNK = 4096
 _POWER_MAX_DEGREE = 9  # above this the power form loses digits: use the basis-function path
 
 
