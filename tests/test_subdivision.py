@@ -720,3 +720,27 @@ def test_face_repeating_a_vertex_raises():
         sd.catmull_clark((CUBE_V, [[0, 1, 0, 2], [0, 2, 3, 1]]), 1)
     with pytest.raises(sd.DegenerateFaceError, match="repeats vertex"):
         sd.catmull_clark((CUBE_V, [[0, 1, 1, 2]]), 1)
+
+
+def test_preview_beside_exact_surface_uniform_periodic_limit_is_the_surface():
+    """gallery/subdivision_preview.py: on a uniform periodic bicubic net the Catmull-Clark limit
+    of the control net lies on the exact B-spline surface (snap to limit, 3 levels)."""
+    from cadblend.gallery_runner import load_script
+
+    script = Path(__file__).resolve().parent.parent / "gallery" / "subdivision_preview.py"
+    g = load_script(script)
+    s = g.torus_surface()
+    P, _ = sd.preview(s, "catmull_clark", 3, limit=True)
+    # level 3 of an 8 x 6 uniform net: the limit points are the surface at the 64 x 48 grid
+    u = np.arange(64) / 64
+    v = np.arange(48) / 48
+    exact = s.evaluate_grid(u, v).reshape(-1, 3)
+    assert len(P) == len(exact)
+    dist, _ = cKDTree(exact).query(P)
+    assert dist.max() < 1e-10 * s.size()
+    # the clamped, non-uniform Coons panel's preview is near its surface, not on it
+    panel = g.panel_surface()
+    Q, _ = sd.preview(panel, "catmull_clark", 3, limit=True)
+    Vp, _ = g.exact_mesh(panel, 300)
+    d2, _ = cKDTree(Vp).query(Q)
+    assert 0.01 * panel.size() < d2.max() < 0.1 * panel.size()
