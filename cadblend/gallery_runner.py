@@ -126,7 +126,8 @@ def render_mesh(
             mesh, scalars="zebra", cmap="gray", show_scalar_bar=False, smooth_shading=True
         )
     else:
-        plotter.add_mesh(mesh, color="#8fb3d9", smooth_shading=True, specular=0.3)
+        plotter.add_mesh(mesh, color="#8fb3d9", smooth_shading=True, split_sharp_edges=True,
+                         feature_angle=40.0, specular=0.3)
     if title:
         plotter.add_text(title, font_size=10)
     plotter.view_isometric()
