@@ -1,0 +1,184 @@
+"""Solids from profile curves: planar faces, extrusions and circular pipes.
+
+* :func:`planar_face` — the planar face bounded by a closed planar wire (cadblend curves, edges
+  or a wire), ``BRepBuilderAPI_MakeFace(wire, OnlyPlane=True)``.
+* :func:`extrude` — a prism (``BRepPrimAPI_MakePrism``): a face gives a solid, an edge a face.
+* :func:`pipe` — a solid tube of circular cross-section swept along a spine
+  (``BRepOffsetAPI_MakePipeShell`` in corrected-Frenet mode, then ``MakeSolid``); a closed spine
+  gives a closed (torus-like) tube.
+
+Every result is checked with ``BRepCheck_Analyzer``; failures raise
+:class:`~cadblend.errors.OCCError`. Bad input is refused in numpy first.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from OCP.BRepBuilderAPI import (
+    BRepBuilderAPI_MakeEdge,
+    BRepBuilderAPI_MakeFace,
+    BRepBuilderAPI_MakeWire,
+)
+from OCP.BRepCheck import BRepCheck_Analyzer
+from OCP.BRepOffsetAPI import BRepOffsetAPI_MakePipeShell
+from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
+from OCP.gp import gp_Ax2, gp_Circ, gp_Dir, gp_Pnt, gp_Vec
+from OCP.TopAbs import TopAbs_SOLID
+from OCP.TopoDS import TopoDS_Edge, TopoDS_Face, TopoDS_Solid, TopoDS_Wire
+
+from ..errors import GeometryError, InputError, OCCError
+from . import compat
+from .shapes import _check_solid, _first, to_edge, to_wire
+from .validate import volume
+
+__all__ = ["planar_face", "extrude", "pipe"]
+
+
+def _wire(obj: Any, what: str) -> TopoDS_Wire:
+    s = compat.unwrap(obj) if not isinstance(obj, (list, tuple)) else obj
+    if isinstance(s, TopoDS_Wire):
+        return s
+    if isinstance(s, TopoDS_Edge):
+        mk = BRepBuilderAPI_MakeWire(s)
+        if not mk.IsDone():
+            raise OCCError(f"{what}: could not make a wire from the edge")
+        return mk.Wire()
+    if isinstance(s, (list, tuple)):
+        items = list(s)
+    else:
+        items = [s]
+    if not items:
+        raise InputError(f"{what}: no curves given")
+    if all(hasattr(c, "degree") and hasattr(c, "knots") for c in items):
+        return to_wire(items)
+    mk = BRepBuilderAPI_MakeWire()
+    for i, it in enumerate(items):
+        e = compat.unwrap(it)
+        if hasattr(it, "degree") and hasattr(it, "knots"):
+            e = to_edge(it)
+        if not isinstance(e, TopoDS_Edge):
+            raise InputError(f"{what}: item {i} is a {type(it).__name__}, not a curve or edge")
+        mk.Add(e)
+        if not mk.IsDone():
+            raise OCCError(f"{what}: item {i} does not connect to the previous one")
+    return mk.Wire()
+
+
+def planar_face(curves: Any) -> TopoDS_Face:
+    """The planar face bounded by a closed planar wire.
+
+    Args:
+        curves: a ``BSplineCurve``, a list of them (consecutive), edges, or a wire; the loop
+            must be closed, planar and free of self-intersections.
+
+    Raises:
+        GeometryError: the wire is open or not planar.
+        OCCError: OpenCascade cannot build a valid face.
+    """
+    w = _wire(curves, "planar_face")
+    if not w.Closed():
+        raise GeometryError("planar_face: the wire is not closed; its ends must meet")
+    mk = BRepBuilderAPI_MakeFace(w, True)
+    if not mk.IsDone():
+        raise GeometryError(
+            f"planar_face: no planar face (BRepBuilderAPI_MakeFace error {mk.Error()}); the wire "
+            "must be planar"
+        )
+    face = mk.Face()
+    if not BRepCheck_Analyzer(face).IsValid():
+        raise OCCError("planar_face: the face is invalid (a self-intersecting wire?)")
+    return face
+
+
+def extrude(shape: Any, vector: Sequence[float]) -> Any:
+    """The prism swept by ``shape`` along ``vector`` (a face gives a solid, an edge/wire a face or
+    shell). Planar faces from :func:`planar_face` and cadblend curves are accepted."""
+    v = np.asarray(vector, dtype=float).reshape(-1)
+    if v.size != 3 or not np.all(np.isfinite(v)) or np.linalg.norm(v) == 0:
+        raise InputError(f"extrude: vector must be three finite numbers, not all 0, got {vector!r}")
+    s = compat.unwrap(shape)
+    if hasattr(shape, "degree") and hasattr(shape, "knots"):
+        s = to_edge(shape)
+    mk = BRepPrimAPI_MakePrism(s, gp_Vec(*map(float, v)))
+    mk.Build()
+    if not mk.IsDone():
+        raise OCCError("extrude: BRepPrimAPI_MakePrism failed")
+    res = compat.downcast(mk.Shape())
+    if isinstance(s, TopoDS_Face):
+        solid = res if isinstance(res, TopoDS_Solid) else _first(res, TopAbs_SOLID, "extrude")
+        solid = _check_solid(solid, "extrude")
+        if volume(solid) < 0:
+            solid = compat.as_solid(solid.Reversed())
+        return solid
+    if not BRepCheck_Analyzer(res).IsValid():
+        raise OCCError("extrude: the prism is invalid")
+    return res
+
+
+def pipe(
+    spine: Any,
+    radius: float,
+    binormal: Sequence[float] | None = None,
+    max_segments: int = 1000,
+) -> TopoDS_Solid:
+    """A solid tube of circular cross-section ``radius`` along ``spine``.
+
+    Args:
+        spine: a ``BSplineCurve`` (or list of consecutive curves), an edge or a wire; it should
+            be at least C1 and its curvature radius everywhere larger than ``radius``.
+        radius: tube radius (> 0).
+        binormal: keep the section's binormal fixed along this direction (the spine's tangent
+            must never be parallel to it). For a closed spine this closes the tube exactly,
+            where the default corrected-Frenet frame may come back rotated (measured: a large
+            seam tolerance on closed 3-D spines).
+        max_segments: the sweep surface's largest number of spans (long, wavy spines such as
+            the 14-petal rose need a few hundred; OCCT's default of 30 fails there).
+
+    Returns:
+        A valid solid with positive volume; a closed spine gives a closed tube.
+
+    Raises:
+        InputError: bad radius. OCCError: the sweep failed or is invalid.
+    """
+    r = float(radius)
+    if not (np.isfinite(r) and r > 0):
+        raise InputError(f"pipe: radius must be a positive number, got {radius!r}")
+    w = _wire(spine, "pipe")
+    from OCP.BRepAdaptor import BRepAdaptor_CompCurve
+
+    ad = BRepAdaptor_CompCurve(w)
+    p0, d0 = gp_Pnt(), gp_Vec()
+    ad.D1(ad.FirstParameter(), p0, d0)
+    if d0.Magnitude() == 0:
+        raise GeometryError("pipe: the spine has zero speed at its start")
+    circ = gp_Circ(gp_Ax2(p0, gp_Dir(d0)), r)
+    prof = BRepBuilderAPI_MakeWire(BRepBuilderAPI_MakeEdge(circ).Edge()).Wire()
+    mk = BRepOffsetAPI_MakePipeShell(w)
+    if binormal is None:
+        mk.SetMode(False)  # corrected Frenet
+    else:
+        b = np.asarray(binormal, dtype=float).reshape(-1)
+        if b.size != 3 or not np.all(np.isfinite(b)) or np.linalg.norm(b) == 0:
+            raise InputError(f"pipe: binormal must be a non-zero 3-vector, got {binormal!r}")
+        mk.SetMode(gp_Dir(*map(float, b)))
+    mk.SetMaxSegments(int(max_segments))
+    mk.Add(prof, False, False)
+    try:
+        mk.Build()
+    except Exception as exc:
+        raise OCCError(f"pipe: BRepOffsetAPI_MakePipeShell raised: {exc}") from exc
+    if not mk.IsDone():
+        raise OCCError("pipe: BRepOffsetAPI_MakePipeShell failed")
+    if not mk.MakeSolid():
+        raise OCCError("pipe: the swept shell could not be closed into a solid")
+    res = compat.downcast(mk.Shape())
+    solid = res if isinstance(res, TopoDS_Solid) else _first(res, TopAbs_SOLID, "pipe")
+    solid = _check_solid(solid, "pipe")
+    if volume(solid) < 0:
+        solid = compat.as_solid(solid.Reversed())
+    if not volume(solid) > 0:
+        raise OCCError("pipe: the tube has no volume")
+    return solid
