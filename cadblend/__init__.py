@@ -35,14 +35,20 @@ __all__ = [
     "errors",
     "tolerance",
     "coons",  # noqa: F405 (lazy, see __getattr__)
+    "coons_bicubic",  # noqa: F405 (lazy, see __getattr__)
+    "coons_g1",  # noqa: F405 (lazy, see __getattr__)
+    "gordon",  # noqa: F405 (lazy, see __getattr__)
     "occ",  # noqa: F405 (lazy, see __getattr__)
     "bfunctions",  # noqa: F405 (lazy, see __getattr__)
     "subdivision",  # noqa: F405 (lazy, see __getattr__)
+    "blending",  # noqa: F405 (lazy, see __getattr__)
+    "BlendingCurve",  # noqa: F405 (lazy, see __getattr__)
+    "BlendingSurface",  # noqa: F405 (lazy, see __getattr__)
     "__version__",
 ] + errors.__all__
 
 _LAZY = {"occ": ".occ", "bfunctions": ".bfunctions", "subdivision": ".subdivision",
-         "cq": ".cq", "bd": ".bd"}
+         "cq": ".cq", "bd": ".bd", "blending": ".blending"}
 
 
 def __getattr__(name: str) -> Any:
@@ -52,4 +58,24 @@ def __getattr__(name: str) -> Any:
         from .patches.coons import coons
 
         return coons
+    if name == "coons_bicubic":
+        from .patches.coons_bicubic import coons_bicubic
+
+        return coons_bicubic
+    if name == "coons_g1":
+        from .patches.coons_g1 import coons_g1
+
+        return coons_g1
+    if name == "BlendingCurve":
+        from .blending.curves import BlendingCurve
+
+        return BlendingCurve
+    if name == "BlendingSurface":
+        from .blending.surfaces import BlendingSurface
+
+        return BlendingSurface
+    if name == "gordon":
+        from .patches.gordon import gordon
+
+        return gordon
     raise AttributeError(f"module 'cadblend' has no attribute {name!r}")

@@ -83,10 +83,58 @@ class FrontEnd:
         return self._occ().surface_from(face)
 
     # -- constructions returning host objects -------------------------------------------------
-    def coons(self, *edges: Any, thickness: float | None = None) -> Any:
+    def coons(self, *edges: Any, thickness: float | None = None, **options: Any) -> Any:
         """A Coons patch (Lakså (9.38)) of four edges as a host ``Face``, or a thickened
-        ``Solid`` when ``thickness`` is given."""
+        ``Solid`` when ``thickness`` is given. ``options`` go to :func:`cadblend.coons`
+        (``tol``, and ``blend``/``exact``/``fit_tol`` for a B-function-blended patch)."""
         from .patches.coons import coons
 
-        surface = coons(*edges)
+        surface = coons(*edges, **options)
+        return self.solid(surface, thickness) if thickness is not None else self.face(surface)
+
+    def coons_bicubic(self, *data: Any, **options: Any) -> Any:
+        """A bicubic Coons patch (Lakså (9.39)) as a host ``Face``: the eight data ``c0, c1,
+        c2, c3, g0, g1, g2, g3`` of :func:`cadblend.coons_bicubic` (edges, B-splines, vectors or
+        functions) and its options."""
+        from .patches.coons_bicubic import coons_bicubic
+
+        return self.face(coons_bicubic(*data, **options))
+
+    def coons_g1(
+        self, edges: Iterable[Any], faces: Iterable[Any], *, thickness: float | None = None,
+        **options: Any,
+    ) -> Any:
+        """A host ``Face`` closing the hole bounded by four ``edges`` and tangent (G1) to the
+        host ``faces`` beside them (one per edge, or None), see :func:`cadblend.coons_g1`;
+        a thickened ``Solid`` with ``thickness``. The measured normal angles are in the
+        surface's fidelity: use :func:`cadblend.coons_g1` with ``report=True`` to get them."""
+        from .patches.coons_g1 import coons_g1
+
+        surface = coons_g1(list(edges), list(faces), **options)
+        return self.solid(surface, thickness) if thickness is not None else self.face(surface)
+
+    def blend_edge(self, curve: Any, tol: float | None = None) -> Any:
+        """A host ``Edge`` of a blending curve (Lakså §8.2, :class:`cadblend.BlendingCurve`) on
+        its exact B-spline/NURBS, or on the approximation to ``tol`` where no exact one exists
+        (see :meth:`cadblend.BlendingCurve.to_bspline`)."""
+        return self.edge(curve.to_bspline(tol))
+
+    def blend_wire(self, curves: Iterable[Any], tol: float | None = None) -> Any:
+        """A host ``Wire`` through consecutive blending curves (each converted as in
+        :meth:`blend_edge`)."""
+        return self.wire([c.to_bspline(tol) for c in curves])
+
+    def gordon(self, profiles: Any, guides: Any, *, solid: bool = False,
+               thickness: float | None = None, **options: Any) -> Any:
+        """A Gordon surface (Lakså (9.41)) of a curve network as a host ``Face``.
+
+        ``profiles`` and ``guides`` are host edges or wires (or anything
+        :func:`cadblend.gordon` accepts, with the same ``options``). With ``solid=True`` a
+        network closed in one direction (a fuselage, a nacelle) becomes a ``Solid`` with planar
+        caps on its open ends; with ``thickness`` an open surface is thickened instead."""
+        from .patches.gordon import gordon
+
+        surface = gordon(profiles, guides, **options)
+        if solid:
+            return self._wrap("Solid", self._occ().capped_solid(surface))
         return self.solid(surface, thickness) if thickness is not None else self.face(surface)

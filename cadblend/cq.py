@@ -25,5 +25,13 @@ solid = _fe.solid
 curve = _fe.curve
 surface = _fe.surface
 coons = _fe.coons
+gordon = _fe.gordon
+coons_bicubic = _fe.coons_bicubic
+coons_g1 = _fe.coons_g1
 
-__all__ = ["face", "edge", "wire", "shell", "solid", "curve", "surface", "coons"]
+blend_edge = _fe.blend_edge
+blend_wire = _fe.blend_wire
+
+__all__ = ["face", "edge", "wire", "shell", "solid", "curve", "surface", "coons", "gordon"]
+__all__ += ["coons_bicubic", "coons_g1"]
+__all__ += ["blend_edge", "blend_wire"]

@@ -2,7 +2,8 @@
 
 Stable names (DESIGN.md): ``cb.occ.to_geom(obj)``, ``cb.occ.to_face(surface)``; and
 :func:`from_geom`, :func:`curve_from`, :func:`curves_from`, :func:`surface_from`, :func:`sew`,
-:func:`make_solid`, :func:`thicken`, :func:`validate`. OCP 7.9/8.0 differences live in
+:func:`make_solid`, :func:`thicken`, :func:`validate`, :func:`read_brep`,
+:func:`capped_solid`. OCP 7.9/8.0 differences live in
 :mod:`cadblend.occ.compat`.
 
 Importing this package without OCP raises :class:`~cadblend.errors.MissingDependencyError`
@@ -12,7 +13,9 @@ with an install hint (``pip install cadblend[ocp]``, or install CadQuery or buil
 from __future__ import annotations
 
 from . import compat
+from .brep import capped_solid, curve_networks_dir, planar_cap, read_brep
 from .convert import curve_from, curves_from, from_geom, surface_from, to_geom
+from .profiles import extrude, pipe, planar_face
 from .shapes import SewReport, faces_of, make_solid, sew, thicken, to_edge, to_face, to_wire
 from .validate import ValidationReport, validate
 
@@ -33,4 +36,11 @@ __all__ = [
     "thicken",
     "validate",
     "ValidationReport",
+    "planar_face",
+    "extrude",
+    "pipe",
+    "read_brep",
+    "capped_solid",
+    "planar_cap",
+    "curve_networks_dir",
 ]

@@ -18,6 +18,10 @@ opposite curves are compatible (common degree and knots), so the sum is one exac
   both); the numerator's factors are products of splines, represented exactly in the product
   space (degree raised by one, or by ``p + 1`` for the product of two denominators).
 
+With ``blend=B`` the linear blends become ``1 - B, B`` for a B-function ``B`` (see
+:mod:`cadblend.patches.coons_blend`); bicubic (Hermite) blending is
+:mod:`cadblend.patches.coons_bicubic`, the G1 fill between faces :mod:`cadblend.patches.coons_g1`.
+
 The coefficients are found by collocation at the Greville abscissae of the target spline space,
 which reproduces any function of that space to round-off; the result's fidelity is then *measured*
 against the Coons formula itself, never assumed.
@@ -38,7 +42,7 @@ from ..nurbs import BSplineCurve, BSplineSurface, Fidelity, _runs, make_compatib
 from ..tolerance import current as _tol
 from ..tolerance import model_size
 
-__all__ = ["coons", "coons_evaluate", "order_loop"]
+__all__ = ["coons", "coons_evaluate", "order_loop", "prepare_loop"]
 
 
 def order_loop(
@@ -190,7 +194,17 @@ def _direction(pair: tuple[BSplineCurve, BSplineCurve]) -> dict[str, Any]:
     return out
 
 
-def coons(c0: Any, c1: Any, c2: Any, c3: Any, *, tol: float | None = None) -> BSplineSurface:
+def coons(
+    c0: Any,
+    c1: Any,
+    c2: Any,
+    c3: Any,
+    *,
+    tol: float | None = None,
+    blend: Any = None,
+    exact: bool | None = None,
+    fit_tol: float | None = None,
+) -> BSplineSurface:
     """The bilinearly blended Coons patch of four boundary curves (Lakså (9.38)), exactly.
 
     Args:
@@ -200,6 +214,14 @@ def coons(c0: Any, c1: Any, c2: Any, c3: Any, *, tol: float | None = None) -> BS
         tol: largest corner gap accepted (default ``tolerance.gap``). Corners that do not meet
             exactly are averaged; the patch then misses the curves by up to half the gap, which
             its fidelity reports.
+        blend: a B-function ``B`` (``cadblend.bfunctions``), or a pair ``(B_u, B_v)``, replacing
+            the linear blends ``(1 - u, u)`` by ``(1 - B(u), B(u))`` (B-function-blended Coons,
+            :func:`cadblend.patches.coons_blend.coons_blended`): exact for polynomial (Beta) and
+            rational (RB, Rμ) B-functions, approximated within ``fit_tol`` otherwise.
+        exact: with ``blend``: True raises :class:`ExactnessError` for a B-function without an
+            exact representation (trigonometric, ERB, Fabius) instead of approximating it.
+        fit_tol: with a transcendental ``blend``: the largest surface deviation from the formula
+            allowed (default ``tolerance.gap``).
 
     Returns:
         A :class:`BSplineSurface` on ``[0, 1]²`` whose boundary ``v = 0`` is the first curve (as
@@ -211,8 +233,30 @@ def coons(c0: Any, c1: Any, c2: Any, c3: Any, *, tol: float | None = None) -> BS
     Raises:
         CompatibilityError: the curves do not form a closed loop (which corner, the gap, where).
         GeometryError: a curve has zero length.
+        ExactnessError: ``exact=True`` with a transcendental ``blend``.
     """
-    raw = [c0, c1, c2, c3]
+    if blend is not None:
+        from .coons_blend import coons_blended
+
+        return coons_blended(c0, c1, c2, c3, blend=blend, tol=tol, exact=exact, fit_tol=fit_tol)
+    curves, (g0, g1, c0_, c1_), P, gaps, _ = prepare_loop([c0, c1, c2, c3], tol)
+    return _bilinear(curves, g0, g1, c0_, c1_, P, gaps)
+
+
+def prepare_loop(
+    raw: list[Any], tol: float | None
+) -> tuple[
+    list[BSplineCurve], tuple[BSplineCurve, ...], np.ndarray, list[float], list[tuple[int, bool]]
+]:
+    """Read four boundary curves, order them into a loop and make opposite curves compatible.
+
+    Returns:
+        ``(curves as read, (g0, g1, c0, c1) on [0, 1], corners P[iu][iv], corner gaps, loop
+        order)`` with ``g0, g1`` the boundaries ``v = 0, 1`` and ``c0, c1`` the boundaries
+        ``u = 0, 1``; the corners are the means of the two curve ends meeting there; the loop
+        order is that of :func:`order_loop` (``g0`` is loop member 0, ``c1`` member 1, ``g1``
+        member 2 reversed, ``c0`` member 3 reversed).
+    """
     curves = [as_curve(c, f"boundary curve {i}") for i, c in enumerate(raw)]
     dim = max(c.dim for c in curves)
     if dim > 3:
@@ -239,6 +283,19 @@ def coons(c0: Any, c1: Any, c2: Any, c3: Any, *, tol: float | None = None) -> BS
         ]
     )
 
+    return curves, (g0, g1, c0_, c1_), P, gaps, order
+
+
+def _bilinear(
+    curves: list[BSplineCurve],
+    g0: BSplineCurve,
+    g1: BSplineCurve,
+    c0_: BSplineCurve,
+    c1_: BSplineCurve,
+    P: np.ndarray,
+    gaps: list[float],
+) -> BSplineSurface:
+    """The exact bilinear patch (9.38) of prepared curves (see :func:`prepare_loop`)."""
     U = _direction((g0, g1))
     V = _direction((c0_, c1_))
     # homogeneous numerator N(u, v) = S(u, v) D_u(u) D_v(v), as sums of tensor products
