@@ -49,6 +49,8 @@ __all__ = [
     "basis_functions",
     "basis_derivatives",
     "basis_matrix",
+    "remove_knot_at",
+    "param_pairs",
 ]
 
 
@@ -250,6 +252,19 @@ def _as_params(t: Any, what: str = "parameter") -> np.ndarray:
     return a.reshape(-1)
 
 
+def param_pairs(u: Any, v: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Finite 1-D parameter arrays of equal length (a scalar or length-1 side is broadcast)."""
+    uu, vv = _as_params(u, "u parameter"), _as_params(v, "v parameter")
+    if uu.shape != vv.shape:
+        if uu.size == 1:
+            uu = np.full(vv.shape, uu[0])
+        elif vv.size == 1:
+            vv = np.full(uu.shape, vv[0])
+        else:
+            raise ParameterError(f"u and v must have the same length, got {uu.size} and {vv.size}")
+    return uu, vv
+
+
 def _to_domain(
     t: np.ndarray, knots: np.ndarray, p: int, n: int, periodic: bool, what: str
 ) -> np.ndarray:
@@ -291,8 +306,10 @@ def find_span(knots: np.ndarray, p: int, n: int, t: np.ndarray) -> np.ndarray:
         t: parameters inside the domain ``[t_p, t_n]``.
     """
     span = np.searchsorted(knots, t, side="right") - 1
-    np.clip(span, p, n - 1, out=span)
-    # at t == t_n (right end) searchsorted lands past the repeated end knots: step back over empties
+    # at t == t_n searchsorted lands past the end knots: use the last non-empty span (t_n may
+    # be a repeated knot in an unclamped or periodic layout, then span n - 1 is empty)
+    last = int(np.searchsorted(knots, knots[n], side="left")) - 1
+    np.clip(span, p, max(last, p), out=span)
     return span
 
 
@@ -466,34 +483,52 @@ def _insert_many(
     return knots, Pw
 
 
+def remove_knot_at(
+    knots: np.ndarray, p: int, P: np.ndarray, r: int
+) -> tuple[np.ndarray, np.ndarray, float, tuple[int, int]]:
+    """Remove the knot ``knots[r]`` once, on axis 0 of ``P`` (any trailing shape, e.g.
+    homogeneous poles or the rows of a surface net).
+
+    The new poles are the least-squares solution of Boehm's insertion relation (Lakså (6.14))
+    inverted over the ``p - 1`` poles that change; they are exact when the spline is smooth
+    enough there. Returns ``(knots, poles, error, (first, last))``: ``error`` is the largest
+    pole change of the round trip (Euclidean on the last axis; for a non-rational spline a bound
+    on how far the curve moved, by the convex-hull property) and ``[first, last]`` the knot
+    indices bounding the parameter range that moved.
+    """
+    u = knots[r]
+    Tn = np.delete(knots, r)
+    k = int(np.searchsorted(Tn, u, side="right") - 1)
+    i = np.arange(k - p + 1, k + 1)
+    alpha = (u - Tn[i]) / (Tn[i + p] - Tn[i])
+    flat = P.reshape(P.shape[0], -1)
+    M = np.zeros((p, p - 1))
+    rhs = flat[i].copy()
+    for row in range(p):  # row: P[i] = alpha Q_i + (1 - alpha) Q_{i-1}, unknowns Q_{k-p+1..k-1}
+        if row < p - 1:
+            M[row, row] = alpha[row]
+        else:
+            rhs[row] -= alpha[row] * flat[k + 1]
+        if row >= 1:
+            M[row, row - 1] = 1.0 - alpha[row]
+        else:
+            rhs[row] -= (1.0 - alpha[row]) * flat[k - p]
+    x, *_ = np.linalg.lstsq(M, rhs, rcond=None)
+    res = (M @ x - rhs).reshape((p,) + P.shape[1:])
+    err = float(np.max(np.linalg.norm(res.reshape(p, -1, P.shape[-1]), axis=-1), initial=0.0))
+    Q = np.concatenate((P[: k - p + 1], x.reshape((p - 1,) + P.shape[1:]), P[k + 1 :]))
+    return Tn, Q, err, (k - p + 1, k + p)
+
+
 def _remove_once(
     knots: np.ndarray, p: int, Pw: np.ndarray, u: float
 ) -> tuple[np.ndarray, np.ndarray, float]:
-    """Remove one copy of knot ``u``: the poles whose re-insertion comes closest (least squares,
-    exact when the spline is smooth enough there). Returns new knots, poles and the largest pole
-    change of the round trip (a bound on the curve's move for non-rational splines)."""
+    """Remove one copy of the knot value ``u`` (the last one): :func:`remove_knot_at`."""
     idx = np.flatnonzero(knots == u)
     if idx.size == 0:
         raise KnotVectorError(f"cannot remove knot {u!r}: it is not in the knot vector")
-    new_knots = np.delete(knots, idx[-1])
-    n = Pw.shape[0]
-    # insertion matrix A (n x n-1): inserting u into (new_knots, I) gives (knots, A)
-    _, A = _insert(new_knots, p, np.eye(n - 1), u, 1)
-    # only rows/cols in the band that insertion changes take part; solve that band
-    k = int(find_span(new_knots, p, n - 1, np.array([u]))[0])
-    lo, hi = max(k - p, 0), min(k + 1, n - 1)  # affected new-pole columns [lo, hi)
-    rows = slice(lo, hi + 1)
-    flat = Pw.reshape(n, -1)
-    Q = np.empty((n - 1, flat.shape[1]))
-    Q[:lo] = flat[:lo]
-    Q[hi:] = flat[hi + 1 :]
-    # right-hand side minus the fixed columns' contribution
-    Ab = A[rows]
-    rhs = flat[rows] - Ab[:, :lo] @ Q[:lo] - Ab[:, hi:] @ Q[hi:]
-    sol, *_ = np.linalg.lstsq(Ab[:, lo:hi], rhs, rcond=None)
-    Q[lo:hi] = sol
-    err = float(np.max(np.abs(A @ Q - flat), initial=0.0))
-    return new_knots, Q.reshape((n - 1,) + Pw.shape[1:]), err
+    Tn, Q, err, _ = remove_knot_at(knots, p, Pw, int(idx[-1]))
+    return Tn, Q, err
 
 
 def _bezier_decompose(knots: np.ndarray, p: int, Pw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -1243,16 +1278,7 @@ class BSplineSurface(_Spline):
 
     # -- evaluation ----------------------------------------------------------------------------
     def _params(self, u: Any, v: Any) -> tuple[np.ndarray, np.ndarray]:
-        uu, vv = _as_params(u, "u parameter"), _as_params(v, "v parameter")
-        if uu.shape != vv.shape:
-            if uu.size == 1:
-                uu = np.full(vv.shape, uu[0])
-            elif vv.size == 1:
-                vv = np.full(uu.shape, vv[0])
-            else:
-                raise ParameterError(
-                    f"u and v must have the same length, got {uu.size} and {vv.size}"
-                )
+        uu, vv = param_pairs(u, v)
         uu = _to_domain(uu, self.knots_u, self.degree_u, self.nu, self.periodic_u, "u parameter")
         vv = _to_domain(vv, self.knots_v, self.degree_v, self.nv, self.periodic_v, "v parameter")
         return uu, vv

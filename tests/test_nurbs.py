@@ -405,3 +405,18 @@ def test_make_compatible_surfaces_then_add_poles():
         out[0].poles + out[1].poles - out[2].poles,
     )
     assert np.abs(total(u, v) - (a(u, v) + b(u, v) - c(u, v))).max() <= 1e-12 * 10
+
+
+def test_periodic_layout_with_repeated_knot_at_domain_end():
+    """A periodic layout whose period starts with a double knot at t_n: span n-1 is empty, the
+    right end must use the last non-empty span (was NaN)."""
+    p, m = 3, 5
+    base = np.array([0.0, 0.0, 0.3, 0.55, 0.8])  # double knot at the seam
+    idx = np.arange(-p, m + p + 1)
+    knots = base[idx % m] + np.floor_divide(idx, m)
+    P = np.random.default_rng(4).normal(size=(m, 3))
+    c = cb.BSplineCurve(p, knots, np.concatenate((P, P[:p])), periodic=True)
+    a, b = c.domain
+    d = c.derivatives([a, b, 0.5 * (a + b)], 2)
+    assert np.all(np.isfinite(d))
+    np.testing.assert_allclose(c.evaluate([b])[0], c.evaluate([a])[0], atol=1e-14)

@@ -47,7 +47,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import CadblendError, ExactnessError, InputError
-from ..nurbs import BSplineCurve, Fidelity, basis_derivatives
+from ..nurbs import BSplineCurve, Fidelity, basis_derivatives, remove_knot_at
 
 __all__ = [
     "bernstein_basis",
@@ -697,36 +697,6 @@ def hermite_approximation(
     return curve, info
 
 
-def _remove_one(knots: np.ndarray, p: int, P: np.ndarray, r: int):
-    """Remove the knot ``knots[r]`` once: the poles whose re-insertion comes closest (least
-    squares over the ``p - 1`` changed poles, Boehm's relation (Lakså (6.14)) inverted).
-    Returns ``(knots, poles, error, (first, last))``: ``error`` is the largest pole change of the
-    round trip (a bound on the curve's move, by the convex hull property) and ``[first, last]``
-    the knot indices bounding the parameter range that moved."""
-    u = knots[r]
-    Tn = np.delete(knots, r)
-    k = int(np.searchsorted(Tn, u, side="right") - 1)
-    i = np.arange(k - p + 1, k + 1)
-    alpha = (u - Tn[i]) / (Tn[i + p] - Tn[i])
-    m = p - 1
-    M = np.zeros((p, m))
-    rhs = P[i].copy()
-    for row in range(p):
-        col = row  # unknown index of P'_{i}
-        if col < m:
-            M[row, col] = alpha[row]
-        else:
-            rhs[row] -= alpha[row] * P[k + 1]
-        if col - 1 >= 0:
-            M[row, col - 1] = 1.0 - alpha[row]
-        else:
-            rhs[row] -= (1.0 - alpha[row]) * P[k - p]
-    x, *_ = np.linalg.lstsq(M, rhs, rcond=None)
-    err = float(np.max(np.linalg.norm(M @ x - rhs, axis=1)))
-    Q = np.concatenate((P[: k - p + 1], x, P[k + 1 :]))
-    return Tn, Q, err, (k - p + 1, k + p)
-
-
 def simplify_knots(
     curve: BSplineCurve, candidates: Sequence[float], bins: np.ndarray, margin: np.ndarray
 ) -> BSplineCurve:
@@ -750,7 +720,7 @@ def simplify_knots(
             lo, hi = (2 * p + 1, n - p - 1) if curve.periodic else (p + 1, n)
             if not lo <= r <= hi:
                 break
-            Tn, Q, err, (f, l) = _remove_one(k, p, P, r)
+            Tn, Q, err, (f, l) = remove_knot_at(k, p, P, r)
             b0 = int(np.clip(np.searchsorted(bins, Tn[f], side="right") - 1, 0, acc.size - 1))
             b1 = int(np.clip(np.searchsorted(bins, Tn[min(l, Tn.size - 1)], side="left"), b0 + 1,
                              acc.size))

@@ -43,7 +43,7 @@ import numpy as np
 
 from .. import tolerance as _tolmod
 from ..errors import CadblendError, InputError
-from ..nurbs import BSplineSurface, Fidelity, basis_derivatives
+from ..nurbs import BSplineSurface, Fidelity, _rational_derivs_2d, basis_derivatives
 from ._convert import (
     assemble_spline,
     bernstein_basis,
@@ -474,25 +474,6 @@ def _with_fidelity(s: BSplineSurface, fid: Fidelity) -> BSplineSurface:
 # ------------------------------------------------------------------------------------------------
 
 
-def _quotient_2d(A: np.ndarray) -> np.ndarray:
-    """Homogeneous ``A[k, l] = D_u^k D_v^l (w x, w)`` → Euclidean derivatives (Piegl–Tiller
-    A4.4)."""
-    nu, nv = A.shape[0] - 1, A.shape[1] - 1
-    W = A[..., -1:]
-    S = np.empty(A[..., :-1].shape)
-    for k in range(nu + 1):
-        for l in range(nv + 1):
-            v = A[k, l, ..., :-1].copy()
-            for j in range(1, l + 1):
-                v -= math.comb(l, j) * W[0, j] * S[k, l - j]
-            for i in range(1, k + 1):
-                v -= math.comb(k, i) * W[i, 0] * S[k - i, l]
-                for j in range(1, l + 1):
-                    v -= math.comb(k, i) * math.comb(l, j) * W[i, j] * S[k - i, l - j]
-            S[k, l] = v / W[0, 0]
-    return S
-
-
 def _span(knots: np.ndarray, p: int, n: int, x: np.ndarray, side: str) -> np.ndarray:
     s = np.searchsorted(knots, x, side="right" if side == "right" else "left") - 1
     return np.clip(s, p, n - 1)
@@ -515,7 +496,7 @@ def surface_jets(s: BSplineSurface, u: np.ndarray, v: np.ndarray, du: int, dv: i
     local = src[iu[:, :, None], iv[:, None, :]]
     tmp = np.einsum("kmi,mijd->kmjd", Nu, local)
     A = np.einsum("kmjd,lmj->klmd", tmp, Nv)
-    return _quotient_2d(A) if s.is_rational else A
+    return _rational_derivs_2d(A) if s.is_rational else A
 
 
 def knot_line_continuity(bs: Any, surf: BSplineSurface, caps: tuple[dict, dict] | None = None,

@@ -59,7 +59,7 @@ from ..errors import (
     ParameterError,
     PoleError,
 )
-from ..nurbs import BSplineSurface
+from ..nurbs import BSplineSurface, param_pairs
 from ._convert import bernstein_elevate, bernstein_eval
 
 __all__ = [
@@ -940,22 +940,7 @@ class BlendingSurface:
 
     # -- evaluation -----------------------------------------------------------------------------
     def _params(self, u: Any, v: Any) -> tuple[np.ndarray, np.ndarray]:
-        try:
-            uu = np.asarray(u, dtype=float).reshape(-1)
-            vv = np.asarray(v, dtype=float).reshape(-1)
-        except (TypeError, ValueError) as exc:
-            raise ParameterError(f"parameters are not numbers ({exc})") from None
-        if not (np.all(np.isfinite(uu)) and np.all(np.isfinite(vv))):
-            raise ParameterError("parameters must be finite")
-        if uu.shape != vv.shape:
-            if uu.size == 1:
-                uu = np.full(vv.shape, uu[0])
-            elif vv.size == 1:
-                vv = np.full(uu.shape, vv[0])
-            else:
-                raise ParameterError(
-                    f"u and v must have the same length, got {uu.size} and {vv.size}")
-        return uu, vv
+        return param_pairs(u, v)
 
     def jets(self, u: Any, v: Any, du: int = 1, dv: int = 1, *, side_u: str = "right",
              side_v: str = "right") -> np.ndarray:
