@@ -1737,8 +1737,9 @@ def _power_table(knots: np.ndarray, p: int, P: np.ndarray) -> tuple[np.ndarray, 
 
 def _horner(G: np.ndarray, y: np.ndarray) -> np.ndarray:
     """``Σ_a G[a] y^a`` with the point index on the last axis of ``G`` and ``y``."""
-    R = G[-1].copy()
-    for a in range(G.shape[0] - 2, -1, -1):
+    R = G[-1] * y  # the first product allocates: cheaper than a copy then an in-place product
+    R += G[-2]
+    for a in range(G.shape[0] - 3, -1, -1):
         R *= y
         R += G[a]
     return R
