@@ -24,12 +24,11 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     if args.command == "version":
         from . import __version__
+        from .errors import MissingDependencyError
 
         try:
-            import OCP
-
-            ocp = getattr(OCP, "__version__", "installed")
-        except ImportError:
+            from .occ.compat import OCP_VERSION as ocp
+        except MissingDependencyError:
             ocp = "not installed"
         print(f"cadblend {__version__} (OCP {ocp}, Python {sys.version.split()[0]})")
         return 0

@@ -24,6 +24,7 @@ piecewise (rational) Bézier form on ``[s0, s1]``, or None when there is none) a
 
 from __future__ import annotations
 
+import abc
 import inspect
 import math
 from collections.abc import Callable, Sequence
@@ -38,7 +39,7 @@ from ._convert import PiecewiseBezier, bernstein_eval, bernstein_restrict, quoti
 __all__ = ["LocalCurve", "BezierLocal", "SplineLocal", "FunctionLocal", "as_local_curve"]
 
 
-class LocalCurve:
+class LocalCurve(abc.ABC):
     """Base class: a curve with its own parameter ``s`` on :attr:`domain`.
 
     Attributes:
@@ -55,9 +56,9 @@ class LocalCurve:
     periodic = False
     dim = 3
 
+    @abc.abstractmethod
     def jets(self, s: np.ndarray, nd: int) -> np.ndarray:
         """Derivatives ``0..nd`` in ``s``: array ``(nd + 1, len(s), dim)``."""
-        raise NotImplementedError
 
     def pieces(self, s0: float, s1: float) -> PiecewiseBezier | None:
         """The exact piecewise (rational) Bézier form on ``[s0, s1]`` in ``s``, or None."""
