@@ -13,6 +13,10 @@ from typing import Any
 from .errors import InputError, MissingDependencyError
 from .nurbs import BSplineCurve, BSplineSurface, PatchSet
 
+#: the functions each front end module exports (bound methods of its FrontEnd)
+PUBLIC = ("face", "edge", "wire", "shell", "solid", "curve", "surface", "coons", "coons_bicubic",
+          "coons_g1", "gordon", "blend_edge", "blend_wire")
+
 
 class FrontEnd:
     """Functions returning ``package``'s Face/Shell/Solid/Edge/Wire objects."""

@@ -13,25 +13,11 @@ Example::
 
 from __future__ import annotations
 
-from ._frontend import FrontEnd
+from ._frontend import PUBLIC, FrontEnd
 
 _fe = FrontEnd("build123d", "build123d")
+# face, edge, wire, shell, solid, curve, surface, coons, coons_bicubic, coons_g1, gordon,
+# blend_edge, blend_wire: see cadblend._frontend.FrontEnd for each one's documentation
+globals().update({name: getattr(_fe, name) for name in PUBLIC})
 
-face = _fe.face
-edge = _fe.edge
-wire = _fe.wire
-shell = _fe.shell
-solid = _fe.solid
-curve = _fe.curve
-surface = _fe.surface
-coons = _fe.coons
-gordon = _fe.gordon
-coons_bicubic = _fe.coons_bicubic
-coons_g1 = _fe.coons_g1
-
-blend_edge = _fe.blend_edge
-blend_wire = _fe.blend_wire
-
-__all__ = ["face", "edge", "wire", "shell", "solid", "curve", "surface", "coons", "gordon"]
-__all__ += ["coons_bicubic", "coons_g1"]
-__all__ += ["blend_edge", "blend_wire"]
+__all__ = list(PUBLIC)
