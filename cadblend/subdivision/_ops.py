@@ -401,6 +401,21 @@ def child_tags(
     return ct, vt
 
 
+def parse_face_input(faces: Any, n_vertices: int | None) -> tuple[int, np.ndarray, np.ndarray]:
+    """``(n_vertices, face vertex ids, face sizes)`` of a face list or a trimesh-like object
+    (``.faces``/``.vertices``); an empty list raises ``EmptyMeshError``."""
+    from ._errors import EmptyMeshError
+    from ._mesh import parse_faces
+
+    if hasattr(faces, "faces") and hasattr(faces, "vertices"):
+        n_vertices = len(faces.vertices) if n_vertices is None else n_vertices
+        faces = faces.faces
+    fv, sizes = parse_faces(faces)
+    if len(sizes) == 0:
+        raise EmptyMeshError("empty control mesh: no faces")
+    return (int(fv.max()) + 1 if n_vertices is None else int(n_vertices)), fv, sizes
+
+
 def operator_for(
     name: str,
     build: BuildFn,
@@ -413,16 +428,7 @@ def operator_for(
 ) -> tuple[sp.csr_matrix, Any]:
     """``(S, new_faces)`` for a face list: the (composed) refinement operator of ``levels``
     steps, from the cache when the topology was seen before."""
-    from ._errors import EmptyMeshError
-    from ._mesh import parse_faces
-
-    if hasattr(faces, "faces") and hasattr(faces, "vertices"):
-        n_vertices = len(faces.vertices) if n_vertices is None else n_vertices
-        faces = faces.faces
-    fv, sizes = parse_faces(faces)
-    if len(sizes) == 0:
-        raise EmptyMeshError("empty control mesh: no faces")
-    nv = int(fv.max()) + 1 if n_vertices is None else int(n_vertices)
+    nv, fv, sizes = parse_face_input(faces, n_vertices)
     steps = operator_chain(name, build, nv, fv, sizes, levels, opts, creases, corners)
     S = compose(steps, nv)
     out = steps[-1].faces if steps else faces_to_output(fv, sizes)

@@ -27,7 +27,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ._errors import FaceTypeError, MeshError
-from ._mesh import INFINITE_SHARPNESS, Topology, parse_faces, parse_mesh
+from ._mesh import INFINITE_SHARPNESS, Topology, parse_mesh
 from ._ops import (
     Coo,
     _normalise_tags,
@@ -35,6 +35,7 @@ from ._ops import (
     check_face_size,
     format_output,
     operator_chain,
+    parse_face_input,
     sharpness_at_level,
 )
 from .loop import loop_alpha
@@ -234,15 +235,7 @@ def limit_operator(
     """
     if scheme not in _SCHEMES:
         raise MeshError(f"limit masks exist for {_SCHEMES}, not {scheme!r}")
-    if hasattr(faces, "faces") and hasattr(faces, "vertices"):
-        n_vertices = len(faces.vertices) if n_vertices is None else n_vertices
-        faces = faces.faces
-    fv, sizes = parse_faces(faces)
-    if len(sizes) == 0:
-        from ._errors import EmptyMeshError
-
-        raise EmptyMeshError("empty control mesh: no faces")
-    nv = int(fv.max()) + 1 if n_vertices is None else int(n_vertices)
+    nv, fv, sizes = parse_face_input(faces, n_vertices)
     ct, vt = _normalise_tags(creases, corners)
     return _build_limit(Topology(nv, fv, sizes), scheme, check_boundary_mode(boundary), ct, vt)
 
