@@ -1,7 +1,8 @@
 """Gordon surfaces of the six aircraft curve networks: cadblend against its peers, in one run.
 
 Peers (issue 4): ``ocp_gordon.interpolate_curve_network`` (the pure-Python TiGL port behind
-build123d's ``Face.make_gordon_surface``; installed in /work/venvs/bd) and, under OCP 8,
+build123d's ``Face.make_gordon_surface``; it comes with build123d 0.13, so run this from that
+environment or point ``CADBLEND_PEER_PYTHON`` at its interpreter) and, under OCP 8,
 OCCT's ``GeomFill_Gordon`` (tolerance 1e-4). Every run happens in its own subprocess with a
 time limit (``GeomFill_Gordon`` has not finished fuselage1, ffd or helibody after 300 s), on the
 same input: each BREP edge's curve read as TiGL does (``BRep_Tool::Curve`` +
@@ -37,7 +38,8 @@ import time
 from pathlib import Path
 
 NETWORKS = ["fuselage1", "helibody", "wing3", "nacelle", "ffd", "test_surface4"]
-BD_PYTHON = Path("/work/venvs/bd/bin/python")
+# the interpreter that has ocp_gordon and OCP 8 (build123d 0.13); default: this one
+BD_PYTHON = Path(os.environ.get("CADBLEND_PEER_PYTHON", sys.executable))
 
 
 # ------------------------------------------------------------------------------------------------
