@@ -1,7 +1,8 @@
 """The gallery: build every model in ``gallery/*.py``, validate, export and picture it.
 
 Each gallery script exposes ``build() -> GalleryModel`` (a solid or shell plus the surfaces and
-fidelity behind it), or, for picture-only entries, ``render(path)``. ``cadblend gallery`` runs
+fidelity behind it), or, for picture-only entries, ``render(path)``; a script may also offer
+``zebra(path)`` for a zebra-stripe picture across its seams. ``cadblend gallery`` runs
 :func:`run_gallery`, which writes ``<name>.step``, ``<name>.stl`` and ``<name>.png`` per model
 into ``gallery/out/`` and prints a table (model, faces, valid, exact, max deviation, seconds).
 """
@@ -176,6 +177,10 @@ def run_model(script: Path, out: Path, *, render: bool = True) -> GalleryResult:
             png = out / f"{name}.png"
             if render_mesh(v, f, png, title=model.description or name):
                 res.files.append(png.name)
+            if hasattr(module, "zebra"):  # smoothness across seams, where the model offers it
+                zpng = out / f"{name}_zebra.png"
+                module.zebra(zpng)
+                res.files.append(zpng.name)
     except Exception as exc:  # a failing model is reported, the others still run
         res.error = f"{type(exc).__name__}: {exc}"
         traceback.print_exc(file=sys.stderr)
