@@ -187,13 +187,7 @@ def _cells(K: Any, extra: np.ndarray) -> _Cells:
     ubar = np.stack([(br[:-1] - lo) / (hi - lo), (br[1:] - lo) / (hi - lo)], axis=1)
     ubar = np.clip(ubar, 0.0, 1.0)
     is_knot = np.isin(br, br_b)
-    k0 = i0
-    k1 = i0 + 1
-    sh = np.zeros(i0.size)
-    if K.closed:
-        wrap = k1 >= K.n
-        k1 = np.where(wrap, k1 - K.n, k1)
-        sh = np.where(wrap, K.period, 0.0)
+    k0, k1, sh = K.vertices(i0)
     return _Cells(br, i0, ubar, np.stack([k0, k1]), np.stack([np.zeros(i0.size), sh]),
                   is_knot, K.closed)
 

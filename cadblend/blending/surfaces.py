@@ -207,14 +207,20 @@ class _Knots:
         lo = br[i0]
         h = br[i0 + 1] - lo
         xbar = np.clip((x - lo) / h, 0.0, 1.0)
+        k0, k1, shift = self.vertices(i0)
+        return x, i0, xbar, 1.0 / h, k0, k1, shift
+
+    def vertices(self, i0: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The two vertices blended on intervals ``i0`` and the parameter shift of the right one
+        (a period where a closed direction wraps to vertex 0, else 0)."""
         k0 = i0
         k1 = i0 + 1
-        shift = np.zeros(x.shape)
+        shift = np.zeros(np.shape(i0))
         if self.closed:
             wrap = k1 >= self.n
             k1 = np.where(wrap, k1 - self.n, k1)
             shift = np.where(wrap, self.period, 0.0)
-        return x, i0, xbar, 1.0 / h, k0, k1, shift
+        return k0, k1, shift
 
 
 def _check_side(side: str, what: str) -> str:

@@ -657,33 +657,27 @@ def _geom_list(obj: Any, exact: bool, t0: float | None, t1: float | None,
     if isinstance(obj, TopoDS_Edge):
         return [_edge_bspline(obj, exact, where)]
     if isinstance(obj, TopoDS_Wire):
-        res = []
-        wex = BRepTools_WireExplorer(obj)
-        i = 0
-        while wex.More():
-            res.append(_edge_bspline(compat.as_edge(wex.Current()), exact, f"{where} edge {i}"))
-            wex.Next()
-            i += 1
         # BRepTools_WireExplorer already yields the edges of a reversed wire in reversed order,
         # each with the composed orientation (measured on OCCT 7.9 and 8.0)
-        if not res:
-            raise GeometryError(f"{where}: the wire has no edges")
-        return res
+        return _explored_edges(BRepTools_WireExplorer(obj), exact, where, "wire")
     if isinstance(obj, TopoDS_Shape):  # compound of edges etc.: edges in exploration order
-        res = []
-        ex = TopExp_Explorer(obj, TopAbs_EDGE)
-        i = 0
-        while ex.More():
-            res.append(_edge_bspline(compat.as_edge(ex.Current()), exact, f"{where} edge {i}"))
-            ex.Next()
-            i += 1
-        if not res:
-            raise GeometryError(f"{where}: the {type(obj).__name__} has no edges")
-        return res
+        return _explored_edges(TopExp_Explorer(obj, TopAbs_EDGE), exact, where,
+                               type(obj).__name__)
     raise InputError(
         f"{where}: cannot read a curve from {type(obj).__name__}; pass a CadQuery/build123d Edge "
         "or Wire, a TopoDS_Edge/TopoDS_Wire, a Geom_Curve or a cadblend BSplineCurve"
     )
+
+
+def _explored_edges(ex: Any, exact: bool, where: str, what: str) -> list[Any]:
+    """The B-splines of the edges an OCC explorer (wire or shape explorer) walks through."""
+    res = []
+    while ex.More():
+        res.append(_edge_bspline(compat.as_edge(ex.Current()), exact, f"{where} edge {len(res)}"))
+        ex.Next()
+    if not res:
+        raise GeometryError(f"{where}: the {what} has no edges")
+    return res
 
 
 def curves_from(obj: Any, *, exact: bool = True, t0: float | None = None,
