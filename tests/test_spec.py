@@ -18,12 +18,13 @@ def test_published_schema_is_the_registry_schema():
     assert json.loads(SCHEMA_PATH.read_text(encoding="utf-8")) == json.loads(json.dumps(schema()))
 
 
-def test_every_spec_has_its_gallery_model():
-    assert {p.stem for p in SPECS} >= {"coons_patch", "fuselage", "blend_join", "blend_shaping",
-                                       "junction_cylinder_hole", "junction_cylinder_t", "lid",
-                                       "terrain", "fill_three_tubes"}
-    for p in SPECS:
-        assert (ROOT / "gallery" / f"{p.stem}.py").exists()
+def test_every_gallery_model_has_its_spec():
+    """Every gallery model that builds a shape (the others are pictures of B-functions and
+    subdivision meshes) is also a spec file, and every spec file has its gallery model."""
+    models = {p.stem for p in (ROOT / "gallery").glob("*.py")
+              if "\ndef build(" in p.read_text(encoding="utf-8")}
+    assert len(models) == 18
+    assert {p.stem for p in SPECS} == models
 
 
 @pytest.mark.occ
@@ -35,8 +36,11 @@ def test_spec_builds_the_gallery_solid(spec):
     built = build_spec(spec)
     model = load_script(ROOT / "gallery" / f"{spec.stem}.py").build()
     a, b = occ.validate(built.shape), occ.validate(model.shape)
-    assert a.valid and a.closed
-    assert a.volume == pytest.approx(b.volume, rel=1e-9)
+    assert a.valid and a.closed == b.closed == model.expect_closed
+    if b.closed:
+        assert a.volume == pytest.approx(b.volume, rel=1e-9)
+    else:
+        assert a.n_free_edges == b.n_free_edges
     assert a.area == pytest.approx(b.area, rel=1e-9)
     assert a.n_faces == b.n_faces
 
@@ -319,3 +323,109 @@ def test_scattered_with_too_few_values_says_where(tmp_path):
     err = _build_error(tmp_path, text)
     assert err.key == "surfaces.top.values"
     assert "150 points need 150 values, got 149" in str(err)
+
+
+def _spec_text(name):
+    return (ROOT / "gallery" / "specs" / f"{name}.toml").read_text(encoding="utf-8")
+
+
+@pytest.mark.occ
+@pytest.mark.parametrize("model, old, new, key, what", [
+    ("triangle_sphere", "point = 5\noffset", "point = 6\noffset",
+     "surfaces.sphere.operations[2].point", "no defining point 6 (the surface has 6"),
+    ("triangle_sphere", "degrees = 90.0", "degrees = 90.0\nradians = 1.0",
+     "surfaces.sphere.operations[1]", "give exactly one of degrees and radians"),
+    ("junction_star", 'vertex = "U1"', 'vertex = "U3"', "surfaces.star.operations[5].vertex",
+     "no vertex 'U3' (a star of 3 lines has indices 0..2)"),
+    ("junction_star", "lines = 3", "lines = 3\nradius = 2.0", "surfaces.star.surface",
+     "radius 2 puts the layout outside the surface's domain"),
+    ("blend_cardioid", 'example = "cardioid"', 'example = "cardioid"\ncurve = "x"',
+     "curves.cardioid.example", "give exactly one of example and curve"),
+    ("lowrank_panel", 'method = "coons"', 'method = "coons"\nrotate_degrees = 10.0',
+     "surfaces.coons.method", "rotate/rotate_degrees are CR2I's options"),
+    ("blend_surface", "major_radius = 3.0", "major_radius = 3.0\nradius = 1.0",
+     "surfaces.torus.radius", "the torus example has no parameter radius"),
+    ("blend_surface", 'surfaces = ["torus", "sphere", "sea_shell"]',
+     'surface = "torus"\nsurfaces = ["torus"]', "solid.surface",
+     "give exactly one of surface and surfaces"),
+    ("junction_plate_holes", 'local = "hermite"', "", "surfaces.holed.degree",
+     "degree is the degree of Hermite local patches"),
+])
+def test_bad_new_types_give_file_line_and_key(tmp_path, model, old, new, key, what):
+    text = _spec_text(model)
+    assert old in text
+    text = text.replace(old, new, 1)
+    err = _build_error(tmp_path, text)
+    assert err.key == key and what in str(err), str(err)
+    assert str(err).startswith(f"{err.file}:{err.line}: {key}: ")
+    field = key.split(".")[-1].split("[")[0]
+    lines = text.splitlines()
+    # the line is the key's own line, or the header of the table that holds it
+    assert (lines[err.line - 1].startswith(field) or lines[err.line - 1].startswith("[")
+            or lines[err.line - 1].startswith("op =")), lines[err.line - 1]
+
+
+@pytest.mark.occ
+def test_sphere_triangles_without_operations_is_the_sphere(tmp_path):
+    """Identity matrices give the exact sphere: volume 4/3 π r³ to the faces' round-off."""
+    from cadblend import occ
+
+    text = _spec_text("triangle_sphere").split("[[surfaces.sphere.operations]]")[0]
+    built = build_spec(_write(tmp_path, text + '[solid]\ntype = "closed"\nsurfaces = ["sphere"]\n'))
+    r = occ.validate(built.shape)
+    assert r.valid and r.closed and r.n_faces == 24
+    assert r.volume == pytest.approx(4 / 3 * np.pi * 20.0 ** 3, rel=1e-9)
+    assert r.area == pytest.approx(4 * np.pi * 20.0 ** 2, rel=1e-9)
+    assert built.surfaces["sphere"].fidelity.exact
+
+
+@pytest.mark.occ
+def test_cylinder_and_disc_sectors_close_a_can(tmp_path):
+    """Three tube pieces, two discs of three sectors: the exact cylinder (π r² h, 2π r (r + h))."""
+    from cadblend import occ
+
+    text = """
+[surfaces.tube]
+type = "cylinder_sectors"
+sectors = 3
+radius = 4.0
+z0 = 0.0
+z1 = 10.0
+
+[surfaces.bottom]
+type = "disc_sectors"
+sectors = 3
+radius = 4.0
+up = false
+
+[surfaces.top]
+type = "disc_sectors"
+sectors = 3
+radius = 4.0
+center = [0.0, 0.0, 10.0]
+
+[solid]
+type = "closed"
+surfaces = ["tube", "bottom", "top"]
+"""
+    r = occ.validate(build_spec(_write(tmp_path, text)).shape)
+    assert r.valid and r.closed and r.n_faces == 3 + 9 + 9
+    assert r.volume == pytest.approx(np.pi * 16 * 10, rel=1e-9)
+    assert r.area == pytest.approx(2 * np.pi * 4 * (4 + 10), rel=1e-9)
+
+
+def test_blending_copy_of_a_spec_curve_reproduces_it():
+    """A copy of a cubic with cubic local curves and B_3 reproduces it (Lakså §8.2.3): the exact
+    B-spline of the copy lies on the cubic."""
+    from cadblend.tools.spec import BuildContext, Spec
+    from cadblend.tools.spec_registry import REGISTRY
+
+    cubic = REGISTRY[("curve", "bezier")].build(
+        {"poles": [[0, 0, 0], [1, 2, 0], [3, -1, 1], [4, 0, 0]]}, None)
+    spec = Spec(Path("x.toml"), {}, {}, {})
+    ctx = BuildContext(spec, curves={"c": cubic})
+    c = REGISTRY[("curve", "blending_copy")].build(
+        {"curve": "c", "points": 5, "degree": 3, "bfunction": {"type": "beta", "a": 3}}, ctx)
+    t = np.linspace(0, 1, 101)
+    assert c.fidelity.exact
+    assert np.abs(c.evaluate(t) - cubic.evaluate(t)).max() < 1e-12

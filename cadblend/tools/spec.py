@@ -51,7 +51,7 @@ class SpecError(InputError):
 
 
 def _registered() -> dict[tuple[str, str], Construction]:
-    from . import spec_types  # noqa: F401  (registers cadblend's own constructions)
+    from . import spec_blending, spec_types  # noqa: F401  (register cadblend's constructions)
 
     return REGISTRY
 

@@ -9,8 +9,8 @@ B-function, Lakså (7.16)) and ``file`` (a curve of a BREP/STEP file). Surfaces:
 ``extrusion`` (a curve swept along a vector, exact), ``bspline`` (poles and knots),
 ``torus`` (the exact NURBS torus) and ``blending`` (the sub-surface construction, Lakså §12.4,
 with local patches moved, rotated and scaled). Solids: ``thicken``, ``capped`` (planar caps on
-the open ends), ``closed`` (surfaces that close up, sewn) and ``blend`` (one face made a solid as
-:func:`cadblend.occ.blend_solid` does).
+the open ends), ``closed`` (surfaces and sets of patches that close up, sewn) and ``blend``
+(one face made a solid as :func:`cadblend.occ.blend_solid` does, or several, one solid each).
 
 Irregular grids (their own section below): ``cylinder`` (the exact NURBS cylinder, optionally
 transposed) and ``complex`` (a :class:`cadblend.PatchComplex` on a named surface, Lakså §12.6:
@@ -23,14 +23,22 @@ is a PatchSet of N quads kept under one name; ``"name[k]"`` names quad ``k`` (as
 another fill), the bare name all of them (in a solid's surface list). The solid ``sewn`` sews
 surfaces, fills and planar faces bounded by named curves into one closed solid.
 
-New constructions (junctions, fills, triangles, ...) register the same way from their own
-modules; the schema and the command line pick them up.
+Low-rank fills: the surface ``lowrank`` (four boundary curves filled by CR2I, AR5I — Jüttler &
+Mokriš (2017) — or the Coons, Laplacian and biharmonic comparison nets). More solids:
+``extrude`` (the planar face of a closed curve, swept along a vector), ``pipe`` (a tube along a
+curve) and ``faces`` (open surfaces side by side in one compound: panels, not solids). Curves
+``bezier`` and ``bspline`` take ``insert_knots`` (the same curve, refined).
+
+The blending book's curve copies, triangles, Hermite surfaces and star junctions register from
+:mod:`cadblend.tools.spec_blending`; new constructions register the same way from their own
+modules, and the schema and the command line pick them up.
 """
 
 from __future__ import annotations
 
 import math
 import re
+from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -60,6 +68,9 @@ BFUNCTION = {
 TRANSFORM = {"scale": {"type": "number", "exclusiveMinimum": 0,
                        "description": "uniform scale about the origin"},
              "offset": POINT}
+INSERT_KNOTS = {"insert_knots": {"type": "array", "items": NUM, "minItems": 1,
+                                 "description": "knots inserted (the same curve, refined: "
+                                                "Boehm's algorithm)"}}
 
 
 def _pts(p: Any) -> np.ndarray:
@@ -70,6 +81,8 @@ def _pts(p: Any) -> np.ndarray:
 
 
 def _placed(c: Any, table: dict[str, Any]) -> Any:
+    if "insert_knots" in table:
+        c = c.insert_knots([float(x) for x in table["insert_knots"]])
     if "scale" in table or "offset" in table:
         c = c.transformed(float(table.get("scale", 1.0)) * np.eye(c.dim),
                           _pts(table.get("offset", [0.0, 0.0, 0.0]))[: c.dim])
@@ -101,7 +114,8 @@ def _line(t: dict[str, Any], ctx: BuildContext) -> BSplineCurve:
 
 
 @register("curve", "bezier", {"poles": POINTS, "weights": {"type": "array", "items": NUM},
-                              **TRANSFORM}, ("poles",), "a (rational) Bézier curve")
+                              **INSERT_KNOTS, **TRANSFORM}, ("poles",),
+          "a (rational) Bézier curve")
 def _bezier(t: dict[str, Any], ctx: BuildContext) -> BSplineCurve:
     return _placed(BSplineCurve.bezier(_pts(t["poles"]), t.get("weights")), t)
 
@@ -110,7 +124,7 @@ def _bezier(t: dict[str, Any], ctx: BuildContext) -> BSplineCurve:
     "degree": {"type": "integer", "minimum": 1, "maximum": 25},
     "knots": {"type": "array", "items": NUM, "description": "the full knot vector"},
     "poles": POINTS, "weights": {"type": "array", "items": NUM},
-    "periodic": {"type": "boolean"}, **TRANSFORM}, ("degree", "knots", "poles"),
+    "periodic": {"type": "boolean"}, **INSERT_KNOTS, **TRANSFORM}, ("degree", "knots", "poles"),
     "a B-spline/NURBS curve from its degree, full knot vector and poles")
 def _bspline(t: dict[str, Any], ctx: BuildContext) -> BSplineCurve:
     return _placed(BSplineCurve(t["degree"], t["knots"], _pts(t["poles"]), t.get("weights"),
@@ -374,14 +388,23 @@ COMPLEX_OPS: dict[str, tuple[dict[str, Any], tuple[str, ...], str]] = {
                "about": {"oneOf": [{"enum": ["point", "origin"]}, POINT]}},
               ("vertex", "factor"), "scale a vertex's local surface about its point"),
 }
-COMPLEX_OP = {
-    "type": "object", "required": ["op"],
-    "properties": {"op": {"enum": list(COMPLEX_OPS), "description": "the operation"}},
-    "allOf": [{"if": {"properties": {"op": {"const": name}}, "required": ["op"]},
-               "then": {"description": doc, "properties": {"op": {"const": name}, **props},
-                        "required": ["op", *req], "additionalProperties": False}}
-              for name, (props, req, doc) in COMPLEX_OPS.items()],
-}
+
+
+def operation_schema(ops: Mapping[str, tuple[Mapping[str, Any], tuple[str, ...], str]]
+                     ) -> dict[str, Any]:
+    """The schema of one entry of an ``operations`` list: ``op`` names one of ``ops``
+    (``name -> (properties, required, description)``), whose keys it then allows."""
+    return {
+        "type": "object", "required": ["op"],
+        "properties": {"op": {"enum": list(ops), "description": "the operation"}},
+        "allOf": [{"if": {"properties": {"op": {"const": name}}, "required": ["op"]},
+                   "then": {"description": doc, "properties": {"op": {"const": name}, **props},
+                            "required": ["op", *req], "additionalProperties": False}}
+                  for name, (props, req, doc) in ops.items()],
+    }
+
+
+COMPLEX_OP = operation_schema(COMPLEX_OPS)
 KNOTS = {"type": "array", "items": NUM, "minItems": 3,
          "description": "the blending knot vector (vertex k sits at knots[k + 1])"}
 
@@ -392,7 +415,13 @@ KNOTS = {"type": "array", "items": NUM, "minItems": 3,
                  "maxItems": 2},
     "knots_u": KNOTS, "knots_v": KNOTS,
     "closed": {"type": "array", "items": {"type": "boolean"}, "minItems": 2, "maxItems": 2},
-    "bfunction": BFUNCTION, "operations": {"type": "array", "items": COMPLEX_OP}},
+    "bfunction": BFUNCTION, "operations": {"type": "array", "items": COMPLEX_OP},
+    "local": {"enum": ["surface", "hermite"],
+              "description": "local surfaces: the surface itself (default, Lakså §12.4) or "
+                             "Bézier patches interpolating its derivatives at the vertices "
+                             "(Hermite, Lakså §12.3.1)"},
+    "degree": {"type": "integer", "minimum": 1, "maximum": 5,
+               "description": "degree of the Hermite local patches (default 2)"}},
     ("surface",),
     "an irregular grid of blending patches on a surface (Lakså §12.6): knot lines doubled, "
     "vertices removed, holes opened, local surfaces moved; exact NURBS faces sewn as a shell")
@@ -408,9 +437,17 @@ def _complex(t: dict[str, Any], ctx: BuildContext) -> Any:
     if nu is None and not ("knots_u" in t and "knots_v" in t):
         raise ctx.error("give vertices = [n_u, n_v] or both knots_u and knots_v", "vertices")
     closed = tuple(t["closed"]) if "closed" in t else None
-    s = BlendingSurface.from_surface(phi, nu, nv, knots_u=t.get("knots_u"),
-                                     knots_v=t.get("knots_v"), closed=closed,
-                                     bfunction=bfunction(t.get("bfunction")))
+    if "degree" in t and t.get("local") != "hermite":
+        raise ctx.error("degree is the degree of Hermite local patches: give local = "
+                        "\"hermite\" with it", "degree")
+    kw = {"knots_u": t.get("knots_u"), "knots_v": t.get("knots_v"), "closed": closed}
+    if t.get("local") == "hermite":
+        s = BlendingSurface.hermite(phi, nu, nv, degree=int(t.get("degree", 2)),
+                                    bfunction=(bfunction(t["bfunction"]) if "bfunction" in t
+                                               else None), **kw)
+    else:
+        s = BlendingSurface.from_surface(phi, nu, nv, bfunction=bfunction(t.get("bfunction")),
+                                         **kw)
     cx = PatchComplex(s)
     for i, op in enumerate(t.get("operations", [])):
         name = op["op"]
@@ -503,7 +540,92 @@ def _scattered(t: dict[str, Any], ctx: BuildContext) -> PatchSet:
     return _scattered_of(t).to_patchset()
 
 
+# -- low-rank fills of four boundary curves -----------------------------------------------------
+LOWRANK_METHODS = ("coons", "laplacian", "biharmonic", "ar5i", "cr2i")
+
+
+@register("surface", "lowrank", {
+    "curves": {**NAMES, "minItems": 4, "maxItems": 4,
+               "description": "four polynomial B-spline curves forming a closed loop"},
+    "method": {"enum": list(LOWRANK_METHODS)},
+    "rotate_degrees": {"type": "number", "description": "CR2I: rotate the data by this angle "
+                                                        "first (Jüttler & Mokriš (2017) §4)"},
+    "rotate": {"enum": ["auto"], "description": "CR2I: the angle of best corner conditioning"},
+    "ar5i": {"enum": ["auto", "planar", "simplex", "lift4"], "description": "AR5I's frame"},
+    **TRANSFORM},
+    ("curves", "method"),
+    "the surface of four boundary curves on their tensor basis by a low-rank method "
+    "(Jüttler & Mokriš (2017): CR2I, AR5I) or a comparison net (Coons, Laplacian, biharmonic); "
+    "a boundary in the plane z = 0 is filled as planar data")
+def _lowrank(t: dict[str, Any], ctx: BuildContext) -> BSplineSurface:
+    from ..patches import lowrank
+    from ..patches.coons import coons
+
+    curves = [ctx.curve(n, "curves", i) for i, n in enumerate(t["curves"])]
+    planar = all(c.dim == 3 and np.all(c.poles[:, 2] == 0.0) for c in curves)
+    if planar:
+        curves = [c.with_dim(2) for c in curves]
+    method = t["method"]
+    if method != "cr2i" and ("rotate" in t or "rotate_degrees" in t):
+        raise ctx.error("rotate/rotate_degrees are CR2I's options", "method")
+    if method != "ar5i" and "ar5i" in t:
+        raise ctx.error("ar5i is AR5I's option", "method")
+    if method == "cr2i":
+        if "rotate" in t and "rotate_degrees" in t:
+            raise ctx.error("give one of rotate and rotate_degrees", "rotate")
+        phi: Any = t.get("rotate", math.radians(float(t.get("rotate_degrees", 0.0))))
+        s = lowrank.cr2i(*curves, rotate=phi)
+    elif method == "ar5i":
+        s = lowrank.ar5i(*curves, method=t.get("ar5i", "auto"))
+    elif method == "coons":
+        s = coons(*curves)
+    else:
+        s = getattr(lowrank, method)(*curves)
+    if planar:
+        P = np.concatenate([s.poles[..., :2], np.zeros(s.poles.shape[:2] + (1,))], axis=2)
+        s = BSplineSurface(s.degree_u, s.degree_v, s.knots_u, s.knots_v, P, s.weights,
+                           fidelity=s.fidelity)
+    if "scale" in t or "offset" in t:
+        s = s.transformed(float(t.get("scale", 1.0)) * np.eye(3),
+                          _pts(t.get("offset", [0.0, 0.0, 0.0])))
+    return s
+
+
 # -- solids -------------------------------------------------------------------------------------
+@register("solid", "extrude", {"curve": {"type": "string"}, "vector": POINT},
+          ("curve", "vector"),
+          "the planar face bounded by a closed plane curve, extruded along a vector (a prism)")
+def _extrude(t: dict[str, Any], ctx: BuildContext) -> Any:
+    from .. import occ
+
+    face = occ.planar_face(ctx.curve(t["curve"], "curve"))
+    return occ.extrude(face, _pts(t["vector"]))
+
+
+@register("solid", "pipe", {"curve": {"type": "string"},
+                            "radius": {"type": "number", "exclusiveMinimum": 0},
+                            "binormal": {**POINT, "description": "a fixed binormal direction "
+                                                                 "(keeps a closed tube closed)"}},
+          ("curve", "radius"),
+          "a tube of circular cross-section swept along a curve (OpenCascade's sweep, an "
+          "approximation)")
+def _pipe(t: dict[str, Any], ctx: BuildContext) -> Any:
+    from .. import occ
+
+    b = t.get("binormal")
+    return occ.pipe(ctx.curve(t["curve"], "curve"), float(t["radius"]),
+                    binormal=None if b is None else tuple(_pts(b)))
+
+
+@register("solid", "faces", {"surfaces": {**NAMES, "minItems": 1}}, ("surfaces",),
+          "open surfaces side by side as faces of one compound (a sheet, not a solid: for "
+          "panels and comparisons; STEP keeps every face exact)")
+def _faces_output(t: dict[str, Any], ctx: BuildContext) -> Any:
+    from .. import occ
+
+    return occ.compat.make_compound([occ.to_face(s) for s in _faces(ctx, t["surfaces"])])
+
+
 @register("solid", "thicken", {"surface": {"type": "string"},
                                "thickness": {"type": "number"}}, ("surface", "thickness"),
           "an open surface thickened along its normal")
@@ -538,22 +660,33 @@ def _capped(t: dict[str, Any], ctx: BuildContext) -> Any:
     return occ.capped_solid(_sheet(ctx.surface(t["surface"], "surface"), face=False))
 
 
-@register("solid", "closed", {"surfaces": {**NAMES, "minItems": 1}}, ("surfaces",),
-          "surfaces that close up, sewn into one solid")
+@register("solid", "closed", {"surfaces": {**NAMES, "minItems": 1,
+                                           "description": "surfaces by name (a set of "
+                                                          "patches gives all its faces)"}},
+          ("surfaces",), "surfaces that close up, sewn into one solid")
 def _closed(t: dict[str, Any], ctx: BuildContext) -> Any:
     from .. import occ
 
-    faces = [_one_surface(ctx, n, "surfaces", i) for i, n in enumerate(t["surfaces"])]
-    return occ.make_solid(occ.sew(faces, closed=True))
+    return occ.make_solid(occ.sew(_faces(ctx, t["surfaces"]), closed=True))
 
 
 @register("solid", "blend", {"surface": {"type": "string"},
+                             "surfaces": {**NAMES, "minItems": 1,
+                                          "description": "or several: one solid each, in one "
+                                                         "compound"},
                              "thickness": {"type": "number", "exclusiveMinimum": 0}},
-          ("surface",), "one face made a solid: closed as it is, capped, or thickened")
+          (), "one face made a solid: closed as it is, capped, or thickened (or several faces, "
+              "one solid each)")
 def _blend(t: dict[str, Any], ctx: BuildContext) -> Any:
-    from ..occ import blend_solid
+    from .. import occ
 
-    return blend_solid(_one_surface(ctx, t["surface"], "surface"), thickness=t.get("thickness"))
+    if ("surface" in t) == ("surfaces" in t):
+        raise ctx.error("give exactly one of surface and surfaces", "surface")
+    names = [(t["surface"], ("surface",))] if "surface" in t else [
+        (n, ("surfaces", i)) for i, n in enumerate(t["surfaces"])]
+    solids = [occ.blend_solid(_one_surface(ctx, n, *key), thickness=t.get("thickness"))
+              for n, key in names]
+    return solids[0] if "surface" in t else occ.compat.make_compound(solids)
 
 
 # -- N-sided fills and sewn solids --------------------------------------------------------------
@@ -575,6 +708,15 @@ def _surface_ref(ctx: BuildContext, ref: str, *key: Any) -> Any:
     if k >= len(s):
         raise ctx.error(f"{m.group(1)!r} has {len(s)} patches, no patch [{k}]", *key)
     return s[k]
+
+
+def _faces(ctx: BuildContext, names: list[str]) -> list[Any]:
+    """The surfaces a list of names gives: a set of patches stands for all its faces."""
+    faces: list[Any] = []
+    for i, n in enumerate(names):
+        s = _surface_ref(ctx, n, "surfaces", i)
+        faces.extend(s if isinstance(s, PatchSet) else [s])
+    return faces
 
 
 @register("surface", "fill", {
@@ -620,10 +762,7 @@ def _fill(t: dict[str, Any], ctx: BuildContext) -> PatchSet:
 def _sewn(t: dict[str, Any], ctx: BuildContext) -> Any:
     from .. import occ
 
-    faces: list[Any] = []
-    for i, n in enumerate(t["surfaces"]):
-        s = _surface_ref(ctx, n, "surfaces", i)
-        faces.extend(s if isinstance(s, PatchSet) else [s])
+    faces = _faces(ctx, t["surfaces"])
     for i, loop in enumerate(t.get("planar", [])):
         curves = [ctx.curve(n, "planar", i, j) for j, n in enumerate(loop)]
         try:
