@@ -47,6 +47,9 @@ EDGES = ("u0", "u1", "v0", "v1")
 
 Curve = Callable[[np.ndarray], np.ndarray]
 
+#: up to this many points a projection evaluates through the basis functions, not power tables
+_FEW_POINTS = 200
+
 
 def max_distance(a: np.ndarray, b: np.ndarray) -> float:
     """The largest distance between corresponding rows of two point arrays."""
@@ -218,8 +221,14 @@ def project_to_surface(
     else:
         u, v = (np.asarray(g, dtype=float).copy() for g in guess)
     span = max(u1 - u0, v1 - v0)
+    # a few points (one edge's samples): the basis functions are cheaper than building the
+    # power tables of the nine partial derivatives
+    few = p.shape[0] <= _FEW_POINTS
     for _ in range(40):
-        D = surface.derivatives(u, v, 2)
+        if few:
+            D = surface.reference_derivatives(np.clip(u, u0, u1), np.clip(v, v0, v1), 2, 2)
+        else:
+            D = surface.derivatives(u, v, 2)
         r = D[0, 0] - p
         Su, Sv = D[1, 0], D[0, 1]
         g1, g2 = np.sum(r * Su, 1), np.sum(r * Sv, 1)
