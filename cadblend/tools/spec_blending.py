@@ -21,7 +21,16 @@ import numpy as np
 from ..errors import CadblendError
 from ..nurbs import BSplineCurve, PatchSet
 from .spec_registry import register
-from .spec_types import BFUNCTION, NUM, POINT, TRANSFORM, _pts, bfunction, operation_schema
+from .spec_types import (
+    BFUNCTION,
+    NUM,
+    POINT,
+    TRANSFORM,
+    _placed,
+    _pts,
+    bfunction,
+    operation_schema,
+)
 
 if TYPE_CHECKING:
     from .spec import BuildContext
@@ -80,10 +89,7 @@ def _blending_copy(t: dict[str, Any], ctx: BuildContext) -> BSplineCurve:
                            bfunction=bfunction(t.get("bfunction")), closed=closed, domain=domain)
     if "local_scale" in t:
         c = c.transform_local(None, float(t["local_scale"]) * np.eye(c.dim))
-    if "scale" in t or "offset" in t:
-        c = c.transformed(float(t.get("scale", 1.0)) * np.eye(c.dim),
-                          _pts(t.get("offset", [0.0, 0.0, 0.0]))[: c.dim])
-    return c.to_bspline(t.get("tolerance")).with_dim(3)
+    return _placed(c, t).to_bspline(t.get("tolerance")).with_dim(3)
 
 
 # -- Hermite blending surfaces (Lakså §12.3) -----------------------------------------------------
@@ -146,10 +152,7 @@ def _hermite(t: dict[str, Any], ctx: BuildContext) -> Any:
     s = BlendingSurface.hermite(g, nu, nv, degree=int(t.get("degree", 2)),
                                 bfunction=bfunction(t["bfunction"]) if "bfunction" in t else None,
                                 **kw)
-    if "scale" in t or "offset" in t:
-        s = s.transformed(float(t.get("scale", 1.0)) * np.eye(3),
-                          _pts(t.get("offset", [0.0, 0.0, 0.0])))
-    return s.to_bspline()
+    return _placed(s, t).to_bspline()
 
 
 # -- triangulated surfaces (Lakså (2022) ch. 13) -------------------------------------------------

@@ -81,6 +81,7 @@ def _pts(p: Any) -> np.ndarray:
 
 
 def _placed(c: Any, table: dict[str, Any]) -> Any:
+    """A curve or surface refined by ``insert_knots`` and moved by ``scale`` and ``offset``."""
     if "insert_knots" in table:
         c = c.insert_knots([float(x) for x in table["insert_knots"]])
     if "scale" in table or "offset" in table:
@@ -585,10 +586,7 @@ def _lowrank(t: dict[str, Any], ctx: BuildContext) -> BSplineSurface:
         P = np.concatenate([s.poles[..., :2], np.zeros(s.poles.shape[:2] + (1,))], axis=2)
         s = BSplineSurface(s.degree_u, s.degree_v, s.knots_u, s.knots_v, P, s.weights,
                            fidelity=s.fidelity)
-    if "scale" in t or "offset" in t:
-        s = s.transformed(float(t.get("scale", 1.0)) * np.eye(3),
-                          _pts(t.get("offset", [0.0, 0.0, 0.0])))
-    return s
+    return _placed(s, t)
 
 
 # -- solids -------------------------------------------------------------------------------------
