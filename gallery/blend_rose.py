@@ -6,9 +6,12 @@ spline is one exact periodic B-spline of degree 2 + 5 = 7 (interior multiplicity
 All petals of the planar rose cross at its centre, so no planar face or planar tube can be made
 from it without self-intersection: the rose is lifted out of its plane
 (:func:`cadblend.blending.curve_examples.lifted_rose`; branches stay ≥ 0.09 × radius apart) and a
-tube of 0.6 mm radius is swept along it (OpenCascade ``MakePipeShell`` with a fixed binormal,
-which closes exactly). The tube is OpenCascade's approximation of the sweep: the reported
-deviation is measured: the largest error of the tube radius on a grid of the sweep surface.
+tube of 0.6 mm radius is swept along it (OpenCascade ``MakePipeShell``; its corrected-Frenet
+frame comes back turned on this closed spine, the Frenet frame closes, both keep the sections
+normal to the spine). The tube is OpenCascade's approximation of the sweep: the reported
+deviation is measured (:func:`cadblend.occ.pipe_deviation`): the largest distance of its
+surface from the exact tube, on a grid of the sweep surface. (A fixed binormal would close the
+tube too, but it tilts the sections where the rose leaves its plane: 0.05 mm thinner, measured.)
 """
 
 from __future__ import annotations
@@ -31,28 +34,16 @@ def rose_curve() -> cb.BlendingCurve:
     return c.transformed(SCALE * np.eye(3))
 
 
-def tube_deviation(solid, spine: cb.BSplineCurve, radius: float) -> float:
-    """Largest ``| |S(u, v) - c(v)| - radius |`` on a grid of the tube's surface, read back
-    exactly from OpenCascade (the sweep keeps the spine's parameter ``v``)."""
-    face = cb.occ.faces_of(solid)[0]
-    S = cb.occ.surface_from(face)
-    (u0, u1), (v0, v1) = S.domain
-    U, V = np.meshgrid(np.linspace(u0, u1, 17), np.linspace(v0, v1, 2001), indexing="ij")
-    P = S.evaluate(U.ravel(), V.ravel())
-    C = spine.evaluate(V.ravel())
-    return float(np.max(np.abs(np.linalg.norm(P - C, axis=1) - radius)))
-
-
 def build() -> GalleryModel:
     curve = rose_curve().to_bspline()  # exact periodic degree-7 B-spline
-    solid = cb.occ.pipe(curve, RADIUS, binormal=(0.0, 0.0, 1.0))
-    dev = tube_deviation(solid, curve, RADIUS)
+    solid = cb.occ.pipe(curve, RADIUS)
+    dev = cb.occ.pipe_deviation(solid, curve, RADIUS)
     fid = Fidelity(
         exact=False,
         max_deviation=dev,
         continuity=curve.fidelity.continuity,
-        note=f"spine: {curve.fidelity.note}; tube: OpenCascade sweep, radius error {dev:.3g} "
-        "measured on a 17 x 2001 grid of its surface",
+        note=f"spine: {curve.fidelity.note}; tube: OpenCascade sweep, {dev:.3g} from the exact "
+        "tube (radius and section offset, measured on a 17 x 2001 grid of its surface)",
     )
     return GalleryModel(
         shape=solid,

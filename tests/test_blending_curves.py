@@ -750,13 +750,39 @@ def test_occ_planar_face_extrude_and_pipe():
     rep = cb.occ.validate(solid)
     assert rep.valid and rep.closed and rep.volume > 0
     assert abs(rep.volume - 3 * math.pi * 100) < 0.05 * 3 * math.pi * 100
-    tube = cb.occ.pipe(s, 1.0, binormal=(0, 0, 1))
+    tube = cb.occ.pipe(s, 1.0, binormal=(0, 0, 1))  # a planar spine: sections stay normal
     rep = cb.occ.validate(tube)
     assert rep.valid and rep.closed and rep.volume > 0
+    assert cb.occ.pipe_deviation(tube, s, 1.0) < 1e-4
+    # Pappus: a tube of radius 1 about a closed curve of length L has volume pi L
+    t = np.linspace(*s.domain, 20001)
+    length = np.sum(np.linalg.norm(np.diff(s.evaluate(t), axis=0), axis=1))
+    assert rep.volume == pytest.approx(math.pi * length, rel=1e-4)
     with pytest.raises(InputError):
         cb.occ.pipe(s, -1.0)
     with pytest.raises(cb.GeometryError):
         cb.occ.planar_face(cb.BSplineCurve.line((0, 0, 0), (1, 0, 0)))
+
+
+@pytest.mark.occ
+def test_pipe_refuses_tilted_sections_and_measures_the_tube():
+    """A fixed binormal on a spine that leaves the plane normal to it tilts the sections: the
+    tube is thinner than its radius by a measured amount, and pipe refuses it (a valid-looking
+    wrong solid); the default frame keeps the sections normal (Pappus' volume)."""
+    from cadblend.blending.curve_examples import ROSE_DOMAIN, lifted_rose
+
+    rose = BlendingCurve.copy(lifted_rose, 56, degree=2, bfunction=beta(2, 2), closed=True,
+                              domain=ROSE_DOMAIN).transformed(20 * np.eye(3)).to_bspline()
+    with pytest.raises(cb.GeometryError, match=r"is 0\.05\d* from the exact tube"):
+        cb.occ.pipe(rose, 0.6, binormal=(0, 0, 1))
+    tube = cb.occ.pipe(rose, 0.6)
+    rep = cb.occ.validate(tube)
+    assert rep.valid and rep.closed
+    dev = cb.occ.pipe_deviation(tube, rose, 0.6)
+    assert 0 < dev < 1e-4
+    t = np.linspace(*rose.domain, 200001)
+    length = np.sum(np.linalg.norm(np.diff(rose.evaluate(t), axis=0), axis=1))
+    assert rep.volume == pytest.approx(math.pi * 0.36 * length, rel=1e-4)
 
 
 @pytest.mark.cadquery

@@ -429,3 +429,18 @@ def test_blending_copy_of_a_spec_curve_reproduces_it():
     t = np.linspace(0, 1, 101)
     assert c.fidelity.exact
     assert np.abs(c.evaluate(t) - cubic.evaluate(t)).max() < 1e-12
+
+
+@pytest.mark.occ
+def test_a_swept_tube_reports_its_measured_deviation():
+    """The rose's tube is OpenCascade's approximation: the spec says so, with the deviation the
+    gallery measures; an extruded exact curve stays exact."""
+    from cadblend.tools.gallery import load_script
+
+    tube = build_spec(ROOT / "gallery" / "specs" / "blend_rose.toml")
+    model = load_script(ROOT / "gallery" / "blend_rose.py").build()
+    assert not tube.fidelity.exact and not model.fidelity.exact
+    assert tube.fidelity.max_deviation == pytest.approx(model.fidelity.max_deviation, rel=1e-9)
+    assert 0 < tube.fidelity.max_deviation < 1e-4 * 0.6
+    prism = build_spec(ROOT / "gallery" / "specs" / "blend_cardioid.toml")
+    assert prism.fidelity.exact and prism.fidelity.max_deviation < 1e-12

@@ -9,7 +9,7 @@
 * end caps (:mod:`~cadblend.occ.caps`): :func:`end_loops`, :func:`planar_cap`,
   :func:`fitted_cap`, :func:`capped_solid`, :func:`blend_solid`;
 * solids from profiles (:mod:`~cadblend.occ.profiles`): :func:`planar_face`, :func:`extrude`,
-  :func:`pipe`;
+  :func:`pipe` (and :func:`pipe_deviation`, its measured error);
 * sewn shells of patch sets with their free boundary checked (:mod:`~cadblend.occ.shell`):
   :func:`to_shell`;
 * the solid under a scattered-data surface (:mod:`~cadblend.occ.terrain`): :func:`terrain_solid`;
@@ -29,7 +29,7 @@ from . import compat
 from .brep import read_brep
 from .caps import blend_solid, capped_solid, end_loops, fitted_cap, planar_cap
 from .convert import curve_from, curves_from, from_geom, surface_from, to_geom
-from .profiles import extrude, pipe, planar_face
+from .profiles import extrude, pipe, pipe_deviation, planar_face
 from .shapes import (
     SewReport,
     faces_of,
@@ -71,6 +71,7 @@ __all__ = [
     "planar_face",
     "extrude",
     "pipe",
+    "pipe_deviation",
     "read_brep",
     "capped_solid",
     "blend_solid",

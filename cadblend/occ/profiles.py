@@ -34,7 +34,7 @@ from . import compat
 from .shapes import _check_solid, _first, to_edge, to_wire
 from .validation import volume
 
-__all__ = ["planar_face", "extrude", "pipe"]
+__all__ = ["planar_face", "extrude", "pipe", "pipe_deviation"]
 
 
 def _wire(obj: Any, what: str) -> TopoDS_Wire:
@@ -123,30 +123,74 @@ def pipe(
     radius: float,
     binormal: Sequence[float] | None = None,
     max_segments: int = 1000,
+    tol: float | None = None,
 ) -> TopoDS_Solid:
-    """A solid tube of circular cross-section ``radius`` along ``spine``.
+    """A solid tube of circular cross-section ``radius`` along ``spine``, its distance from the
+    exact tube measured (:func:`pipe_deviation`) and bounded.
+
+    The section is swept with OCCT's corrected-Frenet frame (sections normal to the spine); where
+    that fails (closed 3-D spines whose frame comes back turned), with the Frenet frame, which
+    also keeps the sections normal and closes on a closed spine.
 
     Args:
         spine: a ``BSplineCurve`` (or list of consecutive curves), an edge or a wire; it should
             be at least C1 and its curvature radius everywhere larger than ``radius``.
         radius: tube radius (> 0).
-        binormal: keep the section's binormal fixed along this direction (the spine's tangent
-            must never be parallel to it). For a closed spine this closes the tube exactly,
-            where the default corrected-Frenet frame may come back rotated (measured: a large
-            seam tolerance on closed 3-D spines).
+        binormal: instead keep the section's binormal fixed along this direction (the spine's
+            tangent must never be parallel to it). The section then stays normal to the spine
+            only where the tangent is perpendicular to ``binormal`` (a planar spine with
+            ``binormal`` its plane's normal); elsewhere it tilts and the tube is thinner than
+            ``radius`` — which the deviation check refuses.
         max_segments: the sweep surface's largest number of spans (long, wavy spines such as
             the 14-petal rose need a few hundred; OCCT's default of 30 fails there).
+        tol: largest accepted distance of the tube from the exact tube of ``radius`` about a
+            ``BSplineCurve`` spine (default ``1e-3 * radius``); other spines are not measured.
 
     Returns:
         A valid solid with positive volume; a closed spine gives a closed tube.
 
     Raises:
-        InputError: bad radius. OCCError: the sweep failed or is invalid.
+        InputError: bad radius or binormal. OCCError: the sweep failed or is invalid.
+        GeometryError: the tube is farther than ``tol`` from the exact tube (e.g. sections tilted
+            by a fixed binormal), with the measured distance.
     """
     r = float(radius)
     if not (np.isfinite(r) and r > 0):
         raise InputError(f"pipe: radius must be a positive number, got {radius!r}")
+    if binormal is not None:
+        b = np.asarray(binormal, dtype=float).reshape(-1)
+        if b.size != 3 or not np.all(np.isfinite(b)) or np.linalg.norm(b) == 0:
+            raise InputError(f"pipe: binormal must be a non-zero 3-vector, got {binormal!r}")
+        modes = ["binormal"]
+    else:
+        modes = ["corrected_frenet", "frenet"]
     w = _wire(spine, "pipe")
+    failures = []
+    for mode in modes:
+        try:
+            solid = _sweep(w, r, mode, None if binormal is None else b, int(max_segments))
+            break
+        except OCCError as exc:
+            failures.append(f"{mode}: {exc}")
+    else:
+        raise OCCError("pipe: " + "; ".join(failures))
+    from ..nurbs import BSplineCurve
+
+    if isinstance(spine, BSplineCurve):
+        limit = 1e-3 * r if tol is None else float(tol)
+        dev = pipe_deviation(solid, spine, r)
+        if not dev <= limit:
+            raise GeometryError(
+                f"pipe: the swept tube ({mode} frame) is {dev:.3g} from the exact tube of "
+                f"radius {r:g} about the spine (accepted {limit:.3g})"
+                + ("; a fixed binormal tilts the sections where the spine leaves the plane "
+                   "normal to it: leave binormal=None" if mode == "binormal" else ""))
+    return solid
+
+
+def _sweep(w: TopoDS_Wire, r: float, mode: str, binormal: np.ndarray | None,
+           max_segments: int) -> TopoDS_Solid:
+    """One ``BRepOffsetAPI_MakePipeShell`` sweep of a circle of radius ``r`` along ``w``."""
     from OCP.BRepAdaptor import BRepAdaptor_CompCurve
 
     ad = BRepAdaptor_CompCurve(w)
@@ -157,28 +201,72 @@ def pipe(
     circ = gp_Circ(gp_Ax2(p0, gp_Dir(d0)), r)
     prof = BRepBuilderAPI_MakeWire(BRepBuilderAPI_MakeEdge(circ).Edge()).Wire()
     mk = BRepOffsetAPI_MakePipeShell(w)
-    if binormal is None:
-        mk.SetMode(False)  # corrected Frenet
+    if binormal is not None:
+        mk.SetMode(gp_Dir(*map(float, binormal)))
     else:
-        b = np.asarray(binormal, dtype=float).reshape(-1)
-        if b.size != 3 or not np.all(np.isfinite(b)) or np.linalg.norm(b) == 0:
-            raise InputError(f"pipe: binormal must be a non-zero 3-vector, got {binormal!r}")
-        mk.SetMode(gp_Dir(*map(float, b)))
-    mk.SetMaxSegments(int(max_segments))
+        mk.SetMode(mode == "frenet")  # True: Frenet, False: corrected Frenet
+    mk.SetMaxSegments(max_segments)
     mk.Add(prof, False, False)
     try:
         mk.Build()
     except Exception as exc:
-        raise OCCError(f"pipe: BRepOffsetAPI_MakePipeShell raised: {exc}") from exc
+        raise OCCError(f"BRepOffsetAPI_MakePipeShell raised: {exc}") from exc
     if not mk.IsDone():
-        raise OCCError("pipe: BRepOffsetAPI_MakePipeShell failed")
+        raise OCCError("BRepOffsetAPI_MakePipeShell failed")
     if not mk.MakeSolid():
-        raise OCCError("pipe: the swept shell could not be closed into a solid")
+        raise OCCError("the swept shell could not be closed into a solid")
     res = compat.downcast(mk.Shape())
     solid = res if isinstance(res, TopoDS_Solid) else _first(res, TopAbs_SOLID, "pipe")
     solid = _check_solid(solid, "pipe")
     if volume(solid) < 0:
         solid = compat.as_solid(solid.Reversed())
     if not volume(solid) > 0:
-        raise OCCError("pipe: the tube has no volume")
+        raise OCCError("the tube has no volume")
     return solid
+
+
+def pipe_deviation(solid: Any, spine: Any, radius: float, samples: tuple[int, int] = (17, 2001)
+                   ) -> float:
+    """How far a tube from :func:`pipe` is from the exact tube (the canal surface of constant
+    ``radius`` about ``spine``), measured: the largest ``| dist(S(u, v), spine) - radius |`` on a
+    ``samples`` grid of its swept face, read back exactly from OpenCascade.
+
+    The distance of each sample to the spine is found by Newton's method on
+    ``(S - c(t)) · c'(t) = 0`` started at the face's ``v`` (OCCT's sweep of one B-spline spine
+    keeps the spine's parameter as ``v``); a sample whose iteration does not settle counts with
+    its distance to ``c(v)``, which can only be larger (never a falsely small result).
+
+    Args:
+        solid: the tube.
+        spine: the ``BSplineCurve`` it was swept along.
+        radius: the tube radius.
+        samples: grid points across and along the tube.
+    """
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.GeomAbs import GeomAbs_Plane
+
+    from .convert import surface_from
+    from .shapes import faces_of
+
+    swept = [f for f in faces_of(solid) if BRepAdaptor_Surface(f).GetType() != GeomAbs_Plane]
+    if len(swept) != 1:
+        raise GeometryError(f"pipe_deviation: expected one swept face, found {len(swept)}")
+    S = surface_from(swept[0])
+    (u0, u1), (v0, v1) = S.domain
+    U, V = np.meshgrid(np.linspace(u0, u1, samples[0]), np.linspace(v0, v1, samples[1]),
+                       indexing="ij")
+    P = S.evaluate(U.ravel(), V.ravel())
+    a, b = spine.domain
+    t = np.clip(V.ravel(), a, b)
+    start = np.linalg.norm(P - spine.evaluate(t), axis=1)
+    for _ in range(8):
+        R = P - spine.evaluate(t)
+        d1, d2 = spine.evaluate(t, 1), spine.evaluate(t, 2)
+        f = np.einsum("ij,ij->i", R, d1)
+        df = np.einsum("ij,ij->i", R, d2) - np.einsum("ij,ij->i", d1, d1)
+        step = np.where(df < 0, f / np.where(df < 0, df, -1.0), 0.0)
+        t = t - step
+        t = (t - a) % (b - a) + a if getattr(spine, "periodic", False) else np.clip(t, a, b)
+    dist = np.linalg.norm(P - spine.evaluate(t), axis=1)
+    dist = np.where(np.isfinite(dist) & (dist <= start), dist, start)
+    return float(np.max(np.abs(dist - float(radius))))

@@ -385,6 +385,8 @@ class BuildContext:
     curves: dict[str, Any] = dataclasses.field(default_factory=dict)
     surfaces: dict[str, Any] = dataclasses.field(default_factory=dict)
     key: tuple[Any, ...] = ()
+    #: set by a solid construction whose fidelity is not its surface's (a sweep, an extrusion)
+    fidelity: Any = None
 
     def error(self, message: str, *sub: Any) -> SpecError:
         return self.spec.error((*self.key, *sub), message)
@@ -464,7 +466,9 @@ def build_spec(spec: Spec | str | Path, params: Mapping[str, Any] | None = None)
     solid_table = spec.data["solid"]
     shape = _run(ctx, "solid", ("solid",), solid_table)
     source = solid_table.get("surface")
-    if isinstance(source, str) and source in ctx.surfaces:
+    if ctx.fidelity is not None:
+        fid = ctx.fidelity
+    elif isinstance(source, str) and source in ctx.surfaces:
         fid = ctx.surfaces[source].fidelity
     elif ctx.surfaces:
         fid = next(iter(ctx.surfaces.values())).fidelity

@@ -596,23 +596,31 @@ def _lowrank(t: dict[str, Any], ctx: BuildContext) -> BSplineSurface:
 def _extrude(t: dict[str, Any], ctx: BuildContext) -> Any:
     from .. import occ
 
-    face = occ.planar_face(ctx.curve(t["curve"], "curve"))
-    return occ.extrude(face, _pts(t["vector"]))
+    curve = ctx.curve(t["curve"], "curve")
+    ctx.fidelity = curve.fidelity
+    return occ.extrude(occ.planar_face(curve), _pts(t["vector"]))
 
 
 @register("solid", "pipe", {"curve": {"type": "string"},
                             "radius": {"type": "number", "exclusiveMinimum": 0},
                             "binormal": {**POINT, "description": "a fixed binormal direction "
-                                                                 "(keeps a closed tube closed)"}},
+                                                                 "(for a planar spine: its "
+                                                                 "plane's normal)"}},
           ("curve", "radius"),
           "a tube of circular cross-section swept along a curve (OpenCascade's sweep, an "
-          "approximation)")
+          "approximation: its distance from the exact tube is measured)")
 def _pipe(t: dict[str, Any], ctx: BuildContext) -> Any:
     from .. import occ
+    from ..nurbs import Fidelity
 
-    b = t.get("binormal")
-    return occ.pipe(ctx.curve(t["curve"], "curve"), float(t["radius"]),
-                    binormal=None if b is None else tuple(_pts(b)))
+    b, r = t.get("binormal"), float(t["radius"])
+    spine = ctx.curve(t["curve"], "curve")
+    solid = occ.pipe(spine, r, binormal=None if b is None else tuple(_pts(b)))
+    dev = occ.pipe_deviation(solid, spine, r)
+    ctx.fidelity = Fidelity(False, dev, dict(spine.fidelity.continuity),
+                            f"OpenCascade sweep of radius {r:g}: {dev:.3g} from the exact tube "
+                            "(measured on a 17 x 2001 grid of its face)")
+    return solid
 
 
 @register("solid", "faces", {"surfaces": {**NAMES, "minItems": 1}}, ("surfaces",),
