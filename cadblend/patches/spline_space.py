@@ -18,10 +18,13 @@ vector on ``[0, 1]``), and what the constructions do with it:
 from __future__ import annotations
 
 import dataclasses
+import functools
+import warnings
 from collections.abc import Callable, Sequence
 
 import numpy as np
 from scipy.interpolate import BSpline, make_interp_spline
+from scipy.linalg import LinAlgWarning, lu_factor, lu_solve
 from scipy.sparse import csr_matrix
 
 from ..errors import GeometryError, InputError
@@ -39,6 +42,7 @@ __all__ = [
 
 _KNOT_MERGE = 1e-12  # knot values of different factors closer than this (on [0, 1]) coincide
 _DENSE_SOLVE = 160  # up to this many coefficients one dense LU is cheaper than a banded set-up
+_CACHE = 1024  # spaces whose Greville points, factorised collocation matrix, ... are kept
 
 
 def clamped_knots(interior: Sequence[float] | np.ndarray, p: int) -> np.ndarray:
@@ -126,14 +130,14 @@ class SplineSpace:
         """Dimension of the space (number of B-splines)."""
         return self.knots.size - self.degree - 1
 
+    def key(self) -> tuple[int, bytes]:
+        """A hashable identity of the space (degree and knot bytes): equal keys, equal spaces."""
+        return self.degree, np.ascontiguousarray(self.knots, dtype=float).tobytes()
+
     def interior_knots(self) -> tuple[np.ndarray, np.ndarray]:
         """Distinct interior knot values and their multiplicities."""
-        p, t = self.degree, self.knots
-        inner = t[p + 1 : t.size - p - 1]
-        if inner.size == 0:
-            return np.zeros(0), np.zeros(0, dtype=int)
-        v, c = np.unique(inner, return_counts=True)
-        return np.asarray(v, float), np.asarray(c, int)
+        v, c = _interior_knots(*self.key())
+        return v.copy(), c.copy()
 
     def derivative(self) -> SplineSpace:
         """The space of the derivatives (degree and every continuity one lower; Lakså (2022)
@@ -143,9 +147,7 @@ class SplineSpace:
     # -- collocation and evaluation -----------------------------------------------------------
     def greville(self) -> np.ndarray:
         """Greville abscissae ``ξ_i = (t_{i+1} + ... + t_{i+p}) / p`` (Lakså (2022) §6.2)."""
-        p, t = self.degree, self.knots
-        w = np.lib.stride_tricks.sliding_window_view(t[1 : 1 + self.n + p - 1], p)
-        return np.clip(w.mean(axis=1), t[p], t[self.n])
+        return _collocation(*self.key())[0].copy()
 
     def design(self, x: np.ndarray, nu: int = 0, sparse: bool = False):
         """Collocation matrix ``B[k, i] = b_i^(nu)(x_k)`` (dense, or CSR with ``sparse``)."""
@@ -162,10 +164,15 @@ class SplineSpace:
         For a function that lies in the space this is its exact representation, up to
         round-off (Schoenberg–Whitney holds at the Greville abscissae); the values may carry
         further axes (several functions, coordinates), solved for together."""
-        x = self.greville()
+        return self._represent(_collocation(*self.key()), values_at_greville)
+
+    def _represent(self, colloc: tuple, values_at_greville: np.ndarray) -> np.ndarray:
+        x, lu = colloc
         Y = np.asarray(values_at_greville, dtype=float)
-        if self.n <= _DENSE_SOLVE:
-            return np.linalg.solve(self.design(x), Y)
+        if lu is False:
+            raise np.linalg.LinAlgError("Singular matrix")
+        if lu is not None:
+            return lu_solve(lu, Y, check_finite=False)
         return np.asarray(make_interp_spline(x, Y, k=self.degree, t=self.knots).c)
 
     def collocate(self, funcs: Sequence[Callable[[np.ndarray], np.ndarray]]) -> list[np.ndarray]:
@@ -173,14 +180,15 @@ class SplineSpace:
         factorisation for all of them. Each result has the shape ``(n,) + f(x).shape[1:]``."""
         if not funcs:
             return []
-        xi = self.greville()
+        colloc = _collocation(*self.key())
+        xi = colloc[0]
         n = xi.size
         cols, shapes = [], []
         for f in funcs:
-            y = np.asarray(f(xi), dtype=float)
+            y = np.asarray(f(xi.copy()), dtype=float)
             shapes.append(y.shape[1:])
             cols.append(y.reshape(n, -1))
-        sol = self.represent(np.concatenate(cols, axis=1))
+        sol = self._represent(colloc, np.concatenate(cols, axis=1))
         out, j = [], 0
         for c, shp in zip(cols, shapes, strict=True):
             w = c.shape[1]
@@ -207,6 +215,47 @@ class SplineSpace:
     def curve(self, poles: np.ndarray) -> BSplineCurve:
         """The curve of this space with the given poles."""
         return BSplineCurve(self.degree, self.knots, poles)
+
+
+# ------------------------------------------------------------------------------------------------
+# per-space data, kept for the spaces that recur (every quad of a fill has the same few)
+# ------------------------------------------------------------------------------------------------
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
+
+
+@functools.lru_cache(maxsize=_CACHE)
+def _interior_knots(degree: int, knots: bytes) -> tuple[np.ndarray, np.ndarray]:
+    t = np.frombuffer(knots, dtype=float)
+    inner = t[degree + 1 : t.size - degree - 1]
+    if inner.size == 0:
+        return _frozen(np.zeros(0)), _frozen(np.zeros(0, dtype=int))
+    v, c = np.unique(inner, return_counts=True)
+    return _frozen(np.asarray(v, float)), _frozen(np.asarray(c, int))
+
+
+@functools.lru_cache(maxsize=_CACHE)
+def _collocation(degree: int, knots: bytes) -> tuple[np.ndarray, tuple | bool | None]:
+    """The Greville abscissae of the space and the LU factors of its collocation matrix there
+    (None above ``_DENSE_SOLVE`` functions, where a banded solve is used; False if singular)."""
+    p, t = degree, np.frombuffer(knots, dtype=float)
+    n = t.size - p - 1
+    w = np.lib.stride_tricks.sliding_window_view(t[1 : 1 + n + p - 1], p)
+    x = np.clip(w.mean(axis=1), t[p], t[n])
+    lu = None
+    if n <= _DENSE_SOLVE:
+        B = SplineSpace(t, p).design(x)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", LinAlgWarning)
+            lu = lu_factor(B, overwrite_a=True, check_finite=False)
+        if not np.all(np.diag(lu[0])):  # as np.linalg.solve: a singular matrix raises
+            lu = False
+        else:
+            _frozen(lu[0]), _frozen(lu[1])
+    return _frozen(x), lu
 
 
 # ------------------------------------------------------------------------------------------------
