@@ -113,16 +113,10 @@ class SplineSpace:
     ) -> SplineSpace:
         """The space of ``t -> f(alpha + beta t)`` on ``[0, 1]`` for the splines ``f`` of degree
         ``p`` on ``knots`` over ``domain`` (their knots that fall inside ``(0, 1)``)."""
-        vals, counts = np.unique(np.asarray(knots, dtype=float), return_counts=True)
         a, b = domain
-        cont = []
-        for x, c in zip(vals, counts, strict=True):
-            if not a < x < b:
-                continue
-            t = (x - alpha) / beta
-            if 0.0 < t < 1.0 and min(t, 1.0 - t) > _KNOT_MERGE:
-                cont.append((float(t), int(p - c)))
-        return cls.from_continuity(p, sorted(cont))
+        sp = _along(int(p), np.ascontiguousarray(knots, dtype=float).tobytes(), float(a),
+                    float(b), float(alpha), float(beta))
+        return cls(sp.knots.copy(), sp.degree)
 
     # -- description --------------------------------------------------------------------------
     @property
@@ -228,6 +222,21 @@ def _frozen(a: np.ndarray) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=_CACHE)
+def _along(p: int, knots: bytes, a: float, b: float, alpha: float, beta: float) -> SplineSpace:
+    vals, counts = np.unique(np.frombuffer(knots, dtype=float), return_counts=True)
+    cont = []
+    for x, c in zip(vals, counts, strict=True):
+        if not a < x < b:
+            continue
+        t = (x - alpha) / beta
+        if 0.0 < t < 1.0 and min(t, 1.0 - t) > _KNOT_MERGE:
+            cont.append((float(t), int(p - c)))
+    sp = SplineSpace.from_continuity(p, sorted(cont))
+    _frozen(sp.knots)
+    return sp
+
+
+@functools.lru_cache(maxsize=_CACHE)
 def _interior_knots(degree: int, knots: bytes) -> tuple[np.ndarray, np.ndarray]:
     t = np.frombuffer(knots, dtype=float)
     inner = t[degree + 1 : t.size - degree - 1]
@@ -276,10 +285,17 @@ def product(*spaces: SplineSpace) -> SplineSpace:
     """The space holding products of one function from each of ``spaces`` (a product of factors
     of degrees ``p_i`` that are ``C^{k_i}`` at a knot is of degree ``Σ p_i`` and ``C^{min k_i}``
     there)."""
+    sp = _product(tuple(s.key() for s in spaces))
+    return SplineSpace(sp.knots.copy(), sp.degree)
+
+
+@functools.lru_cache(maxsize=_CACHE)
+def _product(keys: tuple[tuple[int, bytes], ...]) -> SplineSpace:
+    spaces = [SplineSpace(np.frombuffer(t, dtype=float), p) for p, t in keys]
     deg = sum(s.degree for s in spaces)
     x, r, p = _pooled(spaces)
     v, m = merge_knots(x, deg - (p - r), deg + 1)  # multiplicity deg - k for C^k
-    return SplineSpace(clamped_knots(np.repeat(v, m), deg), deg)
+    return SplineSpace(_frozen(clamped_knots(np.repeat(v, m), deg)), deg)
 
 
 def union(spaces: Sequence[SplineSpace], extra: int = 0) -> SplineSpace:
@@ -289,6 +305,13 @@ def union(spaces: Sequence[SplineSpace], extra: int = 0) -> SplineSpace:
     Raises:
         GeometryError: a member is discontinuous at a knot (no continuous space holds it).
     """
+    sp = _union(tuple(s.key() for s in spaces), int(extra))
+    return SplineSpace(sp.knots.copy(), sp.degree)
+
+
+@functools.lru_cache(maxsize=_CACHE)
+def _union(keys: tuple[tuple[int, bytes], ...], extra: int) -> SplineSpace:
+    spaces = [SplineSpace(np.frombuffer(t, dtype=float), p) for p, t in keys]
     P = max(max(s.degree for s in spaces) + int(extra), 1)
     x, r, p = _pooled(spaces)
     if np.any(r > p):
@@ -298,7 +321,7 @@ def union(spaces: Sequence[SplineSpace], extra: int = 0) -> SplineSpace:
             "curve with a corner there); split the curve at its corners"
         )
     v, m = merge_knots(x, P - (p - r), P)  # C^k in every member: multiplicity P - k
-    return SplineSpace(clamped_knots(np.repeat(v, m), P), P)
+    return SplineSpace(_frozen(clamped_knots(np.repeat(v, m), P)), P)
 
 
 def spline_from(
