@@ -18,10 +18,13 @@ vector on ``[0, 1]``), and what the constructions do with it:
 from __future__ import annotations
 
 import dataclasses
+import functools
+import warnings
 from collections.abc import Callable, Sequence
 
 import numpy as np
 from scipy.interpolate import BSpline, make_interp_spline
+from scipy.linalg import LinAlgWarning, lu_factor, lu_solve
 from scipy.sparse import csr_matrix
 
 from ..errors import GeometryError, InputError
@@ -39,6 +42,7 @@ __all__ = [
 
 _KNOT_MERGE = 1e-12  # knot values of different factors closer than this (on [0, 1]) coincide
 _DENSE_SOLVE = 160  # up to this many coefficients one dense LU is cheaper than a banded set-up
+_CACHE = 1024  # spaces whose Greville points, factorised collocation matrix, ... are kept
 
 
 def clamped_knots(interior: Sequence[float] | np.ndarray, p: int) -> np.ndarray:
@@ -109,16 +113,10 @@ class SplineSpace:
     ) -> SplineSpace:
         """The space of ``t -> f(alpha + beta t)`` on ``[0, 1]`` for the splines ``f`` of degree
         ``p`` on ``knots`` over ``domain`` (their knots that fall inside ``(0, 1)``)."""
-        vals, counts = np.unique(np.asarray(knots, dtype=float), return_counts=True)
         a, b = domain
-        cont = []
-        for x, c in zip(vals, counts, strict=True):
-            if not a < x < b:
-                continue
-            t = (x - alpha) / beta
-            if 0.0 < t < 1.0 and min(t, 1.0 - t) > _KNOT_MERGE:
-                cont.append((float(t), int(p - c)))
-        return cls.from_continuity(p, sorted(cont))
+        sp = _along(int(p), np.ascontiguousarray(knots, dtype=float).tobytes(), float(a),
+                    float(b), float(alpha), float(beta))
+        return cls(sp.knots.copy(), sp.degree)
 
     # -- description --------------------------------------------------------------------------
     @property
@@ -126,14 +124,14 @@ class SplineSpace:
         """Dimension of the space (number of B-splines)."""
         return self.knots.size - self.degree - 1
 
+    def key(self) -> tuple[int, bytes]:
+        """A hashable identity of the space (degree and knot bytes): equal keys, equal spaces."""
+        return self.degree, np.ascontiguousarray(self.knots, dtype=float).tobytes()
+
     def interior_knots(self) -> tuple[np.ndarray, np.ndarray]:
         """Distinct interior knot values and their multiplicities."""
-        p, t = self.degree, self.knots
-        inner = t[p + 1 : t.size - p - 1]
-        if inner.size == 0:
-            return np.zeros(0), np.zeros(0, dtype=int)
-        v, c = np.unique(inner, return_counts=True)
-        return np.asarray(v, float), np.asarray(c, int)
+        v, c = _interior_knots(*self.key())
+        return v.copy(), c.copy()
 
     def derivative(self) -> SplineSpace:
         """The space of the derivatives (degree and every continuity one lower; Lakså (2022)
@@ -143,9 +141,7 @@ class SplineSpace:
     # -- collocation and evaluation -----------------------------------------------------------
     def greville(self) -> np.ndarray:
         """Greville abscissae ``ξ_i = (t_{i+1} + ... + t_{i+p}) / p`` (Lakså (2022) §6.2)."""
-        p, t = self.degree, self.knots
-        w = np.lib.stride_tricks.sliding_window_view(t[1 : 1 + self.n + p - 1], p)
-        return np.clip(w.mean(axis=1), t[p], t[self.n])
+        return _collocation(*self.key())[0].copy()
 
     def design(self, x: np.ndarray, nu: int = 0, sparse: bool = False):
         """Collocation matrix ``B[k, i] = b_i^(nu)(x_k)`` (dense, or CSR with ``sparse``)."""
@@ -162,10 +158,15 @@ class SplineSpace:
         For a function that lies in the space this is its exact representation, up to
         round-off (Schoenberg–Whitney holds at the Greville abscissae); the values may carry
         further axes (several functions, coordinates), solved for together."""
-        x = self.greville()
+        return self._represent(_collocation(*self.key()), values_at_greville)
+
+    def _represent(self, colloc: tuple, values_at_greville: np.ndarray) -> np.ndarray:
+        x, lu = colloc
         Y = np.asarray(values_at_greville, dtype=float)
-        if self.n <= _DENSE_SOLVE:
-            return np.linalg.solve(self.design(x), Y)
+        if lu is False:
+            raise np.linalg.LinAlgError("Singular matrix")
+        if lu is not None:
+            return lu_solve(lu, Y, check_finite=False)
         return np.asarray(make_interp_spline(x, Y, k=self.degree, t=self.knots).c)
 
     def collocate(self, funcs: Sequence[Callable[[np.ndarray], np.ndarray]]) -> list[np.ndarray]:
@@ -173,14 +174,15 @@ class SplineSpace:
         factorisation for all of them. Each result has the shape ``(n,) + f(x).shape[1:]``."""
         if not funcs:
             return []
-        xi = self.greville()
+        colloc = _collocation(*self.key())
+        xi = colloc[0]
         n = xi.size
         cols, shapes = [], []
         for f in funcs:
-            y = np.asarray(f(xi), dtype=float)
+            y = np.asarray(f(xi.copy()), dtype=float)
             shapes.append(y.shape[1:])
             cols.append(y.reshape(n, -1))
-        sol = self.represent(np.concatenate(cols, axis=1))
+        sol = self._represent(colloc, np.concatenate(cols, axis=1))
         out, j = [], 0
         for c, shp in zip(cols, shapes, strict=True):
             w = c.shape[1]
@@ -210,6 +212,62 @@ class SplineSpace:
 
 
 # ------------------------------------------------------------------------------------------------
+# per-space data, kept for the spaces that recur (every quad of a fill has the same few)
+# ------------------------------------------------------------------------------------------------
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
+
+
+@functools.lru_cache(maxsize=_CACHE)
+def _along(p: int, knots: bytes, a: float, b: float, alpha: float, beta: float) -> SplineSpace:
+    vals, counts = np.unique(np.frombuffer(knots, dtype=float), return_counts=True)
+    cont = []
+    for x, c in zip(vals, counts, strict=True):
+        if not a < x < b:
+            continue
+        t = (x - alpha) / beta
+        if 0.0 < t < 1.0 and min(t, 1.0 - t) > _KNOT_MERGE:
+            cont.append((float(t), int(p - c)))
+    sp = SplineSpace.from_continuity(p, sorted(cont))
+    _frozen(sp.knots)
+    return sp
+
+
+@functools.lru_cache(maxsize=_CACHE)
+def _interior_knots(degree: int, knots: bytes) -> tuple[np.ndarray, np.ndarray]:
+    t = np.frombuffer(knots, dtype=float)
+    inner = t[degree + 1 : t.size - degree - 1]
+    if inner.size == 0:
+        return _frozen(np.zeros(0)), _frozen(np.zeros(0, dtype=int))
+    v, c = np.unique(inner, return_counts=True)
+    return _frozen(np.asarray(v, float)), _frozen(np.asarray(c, int))
+
+
+@functools.lru_cache(maxsize=_CACHE)
+def _collocation(degree: int, knots: bytes) -> tuple[np.ndarray, tuple | bool | None]:
+    """The Greville abscissae of the space and the LU factors of its collocation matrix there
+    (None above ``_DENSE_SOLVE`` functions, where a banded solve is used; False if singular)."""
+    p, t = degree, np.frombuffer(knots, dtype=float)
+    n = t.size - p - 1
+    w = np.lib.stride_tricks.sliding_window_view(t[1 : 1 + n + p - 1], p)
+    x = np.clip(w.mean(axis=1), t[p], t[n])
+    lu = None
+    if n <= _DENSE_SOLVE:
+        B = SplineSpace(t, p).design(x)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", LinAlgWarning)
+            lu = lu_factor(B, overwrite_a=True, check_finite=False)
+        if not np.all(np.diag(lu[0])):  # as np.linalg.solve: a singular matrix raises
+            lu = False
+        else:
+            _frozen(lu[0]), _frozen(lu[1])
+    return _frozen(x), lu
+
+
+# ------------------------------------------------------------------------------------------------
 # the algebra of spaces
 # ------------------------------------------------------------------------------------------------
 
@@ -227,10 +285,17 @@ def product(*spaces: SplineSpace) -> SplineSpace:
     """The space holding products of one function from each of ``spaces`` (a product of factors
     of degrees ``p_i`` that are ``C^{k_i}`` at a knot is of degree ``Σ p_i`` and ``C^{min k_i}``
     there)."""
+    sp = _product(tuple(s.key() for s in spaces))
+    return SplineSpace(sp.knots.copy(), sp.degree)
+
+
+@functools.lru_cache(maxsize=_CACHE)
+def _product(keys: tuple[tuple[int, bytes], ...]) -> SplineSpace:
+    spaces = [SplineSpace(np.frombuffer(t, dtype=float), p) for p, t in keys]
     deg = sum(s.degree for s in spaces)
     x, r, p = _pooled(spaces)
     v, m = merge_knots(x, deg - (p - r), deg + 1)  # multiplicity deg - k for C^k
-    return SplineSpace(clamped_knots(np.repeat(v, m), deg), deg)
+    return SplineSpace(_frozen(clamped_knots(np.repeat(v, m), deg)), deg)
 
 
 def union(spaces: Sequence[SplineSpace], extra: int = 0) -> SplineSpace:
@@ -240,6 +305,13 @@ def union(spaces: Sequence[SplineSpace], extra: int = 0) -> SplineSpace:
     Raises:
         GeometryError: a member is discontinuous at a knot (no continuous space holds it).
     """
+    sp = _union(tuple(s.key() for s in spaces), int(extra))
+    return SplineSpace(sp.knots.copy(), sp.degree)
+
+
+@functools.lru_cache(maxsize=_CACHE)
+def _union(keys: tuple[tuple[int, bytes], ...], extra: int) -> SplineSpace:
+    spaces = [SplineSpace(np.frombuffer(t, dtype=float), p) for p, t in keys]
     P = max(max(s.degree for s in spaces) + int(extra), 1)
     x, r, p = _pooled(spaces)
     if np.any(r > p):
@@ -249,7 +321,7 @@ def union(spaces: Sequence[SplineSpace], extra: int = 0) -> SplineSpace:
             "curve with a corner there); split the curve at its corners"
         )
     v, m = merge_knots(x, P - (p - r), P)  # C^k in every member: multiplicity P - k
-    return SplineSpace(clamped_knots(np.repeat(v, m), P), P)
+    return SplineSpace(_frozen(clamped_knots(np.repeat(v, m), P)), P)
 
 
 def spline_from(
