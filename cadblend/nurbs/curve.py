@@ -94,6 +94,30 @@ class BSplineCurve(_Spline):
 
     # -- construction helpers ------------------------------------------------------------------
     @classmethod
+    def _trusted(
+        cls,
+        degree: int,
+        knots: np.ndarray,
+        poles: np.ndarray,
+        weights: np.ndarray | None = None,
+        periodic: bool = False,
+        fidelity: Fidelity | None = None,
+    ) -> BSplineCurve:
+        """A curve from arrays the caller already knows to be valid (float knots of the right
+        length, non-decreasing; finite float poles ``(n, dim)``; positive weights), without the
+        checks of the public constructor. The arrays are kept as they are (not copied)."""
+        c = cls.__new__(cls)
+        c.degree = int(degree)
+        c.knots = knots
+        c.poles = poles
+        c.weights = weights
+        c.periodic = bool(periodic)
+        c.fidelity = fidelity if fidelity is not None else Fidelity()
+        c._Pw = None
+        c._fast = None
+        return c
+
+    @classmethod
     def _from_homogeneous(
         cls,
         degree: int,

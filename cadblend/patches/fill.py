@@ -277,11 +277,18 @@ class _Side:
     method: str = ""  # how N was obtained: "exact" (iso-line derivative) or "fitted"
     sign: float = 1.0  # +1 when the neighbour's normal is the fill's
     params: dict = dataclasses.field(default_factory=dict)  # _params_at's results, by t
+    jets: dict = dataclasses.field(default_factory=dict)  # neighbour normals and forms, by t
 
     def frame(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Fill-oriented neighbour normals and second fundamental forms at curve parameters."""
-        su, sw = _params_at(self, t)
-        _, n, H = _jet(self.F, su, sw)
+        """Fill-oriented neighbour normals and second fundamental forms at curve parameters
+        (the neighbour's own ones are kept per side: the same parameters are asked for several
+        times, before and after the orientation is known)."""
+        t = np.asarray(t, dtype=float)
+        key = t.tobytes()
+        if key not in self.jets:
+            su, sw = _params_at(self, t)
+            self.jets[key] = _jet(self.F, su, sw)[1:]
+        n, H = self.jets[key]
         return self.sign * n, self.sign * H
 
 
@@ -385,7 +392,7 @@ def _side_field(side: _Side, inward: np.ndarray) -> None:
     t = np.linspace(0.0, 1.0, 33)
     d = np.sum(N.evaluate(t) * (inward - side.curve.evaluate(t)), axis=1)
     if np.median(d) < 0:
-        N = BSplineCurve(N.degree, N.knots, -N.poles)
+        N = BSplineCurve._trusted(N.degree, N.knots, -N.poles)
     side.N = N
 
 
@@ -687,12 +694,12 @@ def _fit_constrained(p: int, spans: int, t: np.ndarray, Y: np.ndarray,
     dim = Y.shape[1]
     knots, basis = _basis(p, spans)
     n = knots.size - p - 1
-    B = basis(t)
+    B = _basis_values(p, spans, t)
     if weight is not None:
         B, Y = B * weight[:, None], Y * weight[:, None]
     rows, vals = [], []
     for tc, k, vec, val in constraints:
-        b = basis(float(tc), k)
+        b = _basis_row(p, spans, float(tc), k)
         if vec is None:
             for j in range(dim):
                 row = np.zeros((n, dim))
@@ -707,7 +714,32 @@ def _fit_constrained(p: int, spans: int, t: np.ndarray, Y: np.ndarray,
     x_p = Cp @ deq
     if Z.shape[1]:
         x_p = x_p + Z @ (BZp @ (Y.ravel() - Bk @ x_p))
-    return BSplineCurve(p, knots, x_p.reshape(n, dim))
+    return BSplineCurve._trusted(p, knots.copy(), x_p.reshape(n, dim))
+
+
+_BASIS_VALUES: dict[tuple[int, int, bytes], np.ndarray] = {}
+
+
+def _basis_values(p: int, spans: int, t: np.ndarray) -> np.ndarray:
+    """The basis of :func:`_basis` at the sample parameters ``t`` (the fits of every quad use the
+    same few sets of samples: kept, read-only)."""
+    key = (p, spans, t.tobytes())
+    B = _BASIS_VALUES.get(key)
+    if B is None:
+        B = _basis(p, spans)[1](t)
+        B.flags.writeable = False
+        if len(_BASIS_VALUES) > 64:
+            _BASIS_VALUES.clear()
+        _BASIS_VALUES[key] = B
+    return B
+
+
+@functools.lru_cache(maxsize=256)
+def _basis_row(p: int, spans: int, t: float, k: int) -> np.ndarray:
+    """The ``k``-th derivative of the basis of :func:`_basis` at one parameter (read-only)."""
+    b = _basis(p, spans)[1](t, k)
+    b.flags.writeable = False
+    return b
 
 
 def _samples(spans: int) -> np.ndarray:
@@ -888,8 +920,8 @@ def _cross_field(e: _Edge, k: int) -> BSplineCurve:
             "tangent changes sign: the quad would fold; the hole is too far from convex for a "
             "split at one centre"
         )
-    A = BSplineCurve(ab.degree, ab.knots, ab.poles[:, :1])
-    B = BSplineCurve(ab.degree, ab.knots, ab.poles[:, 1:])
+    A = BSplineCurve._trusted(ab.degree, ab.knots, ab.poles[:, :1].copy())
+    B = BSplineCurve._trusted(ab.degree, ab.knots, ab.poles[:, 1:].copy())
     sa = SplineSpace.of_curve(A)
     N, T = e.N, e.T
     return spline_from(
