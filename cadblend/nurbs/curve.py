@@ -81,14 +81,7 @@ class BSplineCurve(_Spline):
             raise PoleError(f"{name}: {n} poles are too few for degree {p}; need at least {p + 1}")
         k = _check_knots(knots, p, n, name)
         w = _check_weights(weights, (n,), name)
-        self.degree = p
-        self.knots = k
-        self.poles = P
-        self.weights = w
-        self.periodic = bool(periodic)
-        self.fidelity = fidelity if fidelity is not None else Fidelity()
-        self._Pw = None
-        self._fast = None
+        self._set(p, k, P, w, periodic, fidelity)
         if self.periodic:
             _check_periodic(k, p, self.homogeneous, name)
 
@@ -107,15 +100,19 @@ class BSplineCurve(_Spline):
         length, non-decreasing; finite float poles ``(n, dim)``; positive weights), without the
         checks of the public constructor. The arrays are kept as they are (not copied)."""
         c = cls.__new__(cls)
-        c.degree = int(degree)
-        c.knots = knots
-        c.poles = poles
-        c.weights = weights
-        c.periodic = bool(periodic)
-        c.fidelity = fidelity if fidelity is not None else Fidelity()
-        c._Pw = None
-        c._fast = None
+        c._set(int(degree), knots, poles, weights, periodic, fidelity)
         return c
+
+    def _set(self, degree: int, knots: np.ndarray, poles: np.ndarray, weights: np.ndarray | None,
+             periodic: bool, fidelity: Fidelity | None) -> None:
+        self.degree = degree
+        self.knots = knots
+        self.poles = poles
+        self.weights = weights
+        self.periodic = bool(periodic)
+        self.fidelity = fidelity if fidelity is not None else Fidelity()
+        self._Pw = None
+        self._fast = None
 
     @classmethod
     def _from_homogeneous(
