@@ -286,17 +286,46 @@ class _Side:
 
 
 _T = np.linspace(0.0, 1.0, 65)
+_REFERENCE_T = np.linspace(0.0, 1.0, 49)  # the reference map's samples of every side
+
+
+def _measure_t() -> np.ndarray:
+    """Interior parameters of one quad edge at which :func:`_measure` samples."""
+    return np.linspace(0.0, 1.0, _MEASURE)[1:-1]
+
+
+def _side_measure_t() -> np.ndarray:
+    """Curve parameters at which :func:`_measure` samples a side: its first half (quad k,
+    ``v = 0``) and its second half (quad k + 1, ``u = 0``, reversed)."""
+    t = _measure_t()
+    return np.concatenate([0.5 * t, 1 - 0.5 * t])
+
+
+#: the curve parameters every side's neighbour parameters are asked at: the midpoint (fill
+#: normals, the spoke, the centre), the reference map's samples and the measurement samples
+_PARAM_SETS = (np.array([0.5]), _REFERENCE_T, _side_measure_t())
+
+
+def _store_sets(side: _Side, sets: Sequence[np.ndarray], s: np.ndarray, w: np.ndarray) -> None:
+    """Keep the neighbour parameters ``(s, w)`` of the stacked parameter sets, split per set."""
+    cuts = np.cumsum([x.size for x in sets])[:-1]
+    for x, sx, wx in zip(sets, np.split(s, cuts), np.split(w, cuts), strict=True):
+        side.params[x.tobytes()] = (sx, wx)
 
 
 def _params_at(side: _Side, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Neighbour parameters of the boundary points at ``t`` (Newton from the sampled ones; kept
-    per side, the same parameters are asked for several times)."""
+    per side, the same parameters are asked for several times: on the first miss every set of
+    ``_PARAM_SETS`` not yet known is projected with ``t``, in one call)."""
     t = np.asarray(t, dtype=float)
     key = t.tobytes()
     if key not in side.params:
-        gs, gw = np.interp(t, _T, side.s), np.interp(t, _T, side.w)
-        s, w, _ = project_to_surface(side.F, side.curve.evaluate(t), (gs, gw))
-        side.params[key] = (s, w)
+        sets = [t] + [x for x in _PARAM_SETS
+                      if x.tobytes() not in side.params and x.tobytes() != key]
+        tt = np.concatenate(sets)
+        guess = np.interp(tt, _T, side.s), np.interp(tt, _T, side.w)
+        s, w, _ = project_to_surface(side.F, side.curve.evaluate(tt), guess)
+        _store_sets(side, sets, s, w)
     return side.params[key]
 
 
@@ -537,7 +566,7 @@ class _Reference:
                  ) -> None:
         self.sides, self.C, self.nC, self.HC = sides, C, nC, HC
         self.N = len(sides)
-        t = np.linspace(0.0, 1.0, 49)
+        t = _REFERENCE_T
         raw = []
         for side in sides:
             B = side.curve.evaluate(t)
@@ -1001,9 +1030,13 @@ def _read_sides(curves: list[BSplineCurve], surfaces: list[BSplineSurface],
         c = curves[i].reparametrize(0.0, 1.0)
         c = c.reversed() if flip else c
         F = surfaces[i]
-        s, w = lies_on(c, F, _T, tol, f"neighbour {i} does not touch boundary curve {i}",
+        # the samples _T and every later parameter set in one projection
+        t = np.concatenate((_T,) + _PARAM_SETS)
+        s, w = lies_on(c, F, t, tol, f"neighbour {i} does not touch boundary curve {i}",
                        "pass the face whose edge this curve is, in the order of the curves")
-        sides.append(_Side(i, c, F, s, w))
+        side = _Side(i, c, F, s[:_T.size], w[:_T.size])
+        _store_sets(side, _PARAM_SETS, s[_T.size:], w[_T.size:])
+        sides.append(side)
     return sides
 
 
@@ -1064,7 +1097,7 @@ def _measure(quads, sides, C, nC, order, mismatch, size) -> FillReport:
     sampled at interior points of each edge: every quad is evaluated once, on all four of its
     edges, and every neighbour once, along its whole curve."""
     N = len(quads)
-    t = np.linspace(0.0, 1.0, _MEASURE)[1:-1]
+    t = _measure_t()
     m = t.size
     z, o = np.zeros_like(t), np.ones_like(t)
     # per quad, its edges v = 0, u = 0, u = 1, v = 1 (in that order, m points each)
@@ -1077,7 +1110,7 @@ def _measure(quads, sides, C, nC, order, mismatch, size) -> FillReport:
     b_ang, b_gap, b_jump = {}, 0.0, {}
     for k, side in enumerate(sides):
         # first half: quad k, v = 0, u = t; second half: quad k+1, u = 0, v = t (reversed)
-        ts = np.concatenate([0.5 * t, 1 - 0.5 * t])
+        ts = _side_measure_t()
         nF, HF = side.frame(ts)
         B = _jets(side.curve, ts, 1)
         P, _, nq, Hq = (np.concatenate(x) for x in zip(part(k, 0), part(k + 1, 1), strict=True))
