@@ -1030,12 +1030,13 @@ def _read_sides(curves: list[BSplineCurve], surfaces: list[BSplineSurface],
         c = curves[i].reparametrize(0.0, 1.0)
         c = c.reversed() if flip else c
         F = surfaces[i]
-        # the samples _T and every later parameter set in one projection
-        t = np.concatenate((_T,) + _PARAM_SETS)
-        s, w = lies_on(c, F, t, tol, f"neighbour {i} does not touch boundary curve {i}",
+        s, w = lies_on(c, F, _T, tol, f"neighbour {i} does not touch boundary curve {i}",
                        "pass the face whose edge this curve is, in the order of the curves")
-        side = _Side(i, c, F, s[:_T.size], w[:_T.size])
-        _store_sets(side, _PARAM_SETS, s[_T.size:], w[_T.size:])
+        side = _Side(i, c, F, s, w)
+        # the midpoint is a sample (_fill_normals asks for it before the loop is oriented);
+        # the other sets follow in one projection when they are first asked for
+        mid = _T.size // 2  # _T has an odd number of samples: the middle one is 0.5
+        _store_sets(side, [_T[mid:mid + 1]], s[mid:mid + 1], w[mid:mid + 1])
         sides.append(side)
     return sides
 
