@@ -85,7 +85,15 @@ from scipy.interpolate import BSpline, make_interp_spline
 from .. import tolerance
 from .._inputs import as_curve, as_surface
 from ..errors import CompatibilityError, GeometryError, InputError
-from ..nurbs import BSplineCurve, BSplineSurface, Fidelity, PatchSet
+from ..nurbs import (
+    BSplineCurve,
+    BSplineSurface,
+    Fidelity,
+    PatchSet,
+    _rational_derivs_2d,
+    basis_derivatives,
+    find_span,
+)
 from ..tolerance import model_size
 from .boolean_sum import assemble, bernstein_blend, sum_values
 from .function_fit import fit_function
@@ -236,10 +244,8 @@ def _chain(curves: list[BSplineCurve], tol: float) -> list[tuple[int, bool]]:
 # ------------------------------------------------------------------------------------------------
 
 
-def _jet(F: BSplineSurface, u: np.ndarray, v: np.ndarray, with_derivatives: bool = False
-         ) -> tuple[np.ndarray, ...]:
-    """Points, unit normals and second fundamental forms of ``F`` at ``(u, v)`` (and, with
-    ``with_derivatives``, the derivative table ``D[i, j] = d^(i+j) F / du^i dv^j``).
+def _jet(F: BSplineSurface, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Points, unit normals and second fundamental forms of ``F`` at ``(u, v)``.
 
     The form is returned as symmetric 3 x 3 matrices ``H`` acting on tangent vectors:
     ``II(X, Y) = X . H Y`` (``H = P^T L P`` with ``P`` the pseudo-inverse of ``[F_u F_v]``).
@@ -247,6 +253,13 @@ def _jet(F: BSplineSurface, u: np.ndarray, v: np.ndarray, with_derivatives: bool
     # a few points per surface: the basis functions are cheaper than building power tables
     (u0, u1), (v0, v1) = F.domain
     D = F.reference_derivatives(np.clip(u, u0, u1), np.clip(v, v0, v1), 2, 2)
+    n, H = _forms(D)
+    return D[0, 0], n, H
+
+
+def _forms(D: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit normals and second fundamental forms (as in :func:`_jet`) from a derivative table
+    ``D[i, j] = d^(i+j) F / du^i dv^j`` (``i, j <= 2``) of ``m`` points."""
     Fu, Fv = D[1, 0], D[0, 1]
     n = np.cross(Fu, Fv)
     ln = np.linalg.norm(n, axis=1)
@@ -256,12 +269,11 @@ def _jet(F: BSplineSurface, u: np.ndarray, v: np.ndarray, with_derivatives: bool
     J = np.stack([Fu, Fv], axis=2)  # (m, 3, 2)
     G = np.einsum("mki,mkj->mij", J, J)
     P = np.linalg.solve(G, J.transpose(0, 2, 1))  # (m, 2, 3)
-    L = np.empty((u.size, 2, 2))
+    L = np.empty((n.shape[0], 2, 2))
     L[:, 0, 0] = np.sum(n * D[2, 0], 1)
     L[:, 0, 1] = L[:, 1, 0] = np.sum(n * D[1, 1], 1)
     L[:, 1, 1] = np.sum(n * D[0, 2], 1)
-    H = np.einsum("mia,mij,mjb->mab", P, L, P)
-    return (D[0, 0], n, H, D) if with_derivatives else (D[0, 0], n, H)
+    return n, np.einsum("mia,mij,mjb->mab", P, L, P)
 
 
 @dataclasses.dataclass
@@ -1114,11 +1126,39 @@ def _orient_normals(sides: list[_Side]) -> None:
 # ------------------------------------------------------------------------------------------------
 
 
-def _frames(S: BSplineSurface, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Points, ``S_v`` (along the u = const lines), unit normals ``S_u x S_v`` and second
-    fundamental forms of a quad (one evaluation of its derivatives)."""
-    P, n, H, D = _jet(S, u, v, with_derivatives=True)
-    return P, D[0, 1], n, H
+def _stacked_derivatives(surfaces: Sequence[BSplineSurface], u: np.ndarray, v: np.ndarray
+                         ) -> np.ndarray:
+    """The derivative tables ``D[i, j] = d^(i+j) S / du^i dv^j`` (``i, j <= 2``, those with
+    ``i + j > 2`` left out) of several surfaces, surface ``q`` at its own parameters ``(u[q],
+    v[q])`` (clipped to its domain): ``(3, 3, len(surfaces) * m, 3)``, surface after surface.
+
+    Surfaces with the same degrees and knots share one basis evaluation and one contraction of
+    their stacked local poles (Piegl & Tiller A3.6, A4.4), so the quads of a fill (and
+    neighbours alike) are measured in one pass instead of one evaluation each."""
+    u, v = np.atleast_2d(u), np.atleast_2d(v)
+    m = u.shape[1]
+    D = np.empty((3, 3, len(surfaces) * m, 3))
+    groups: dict[tuple, list[int]] = {}
+    for q, S in enumerate(surfaces):
+        key = (S.degree_u, S.degree_v, S.is_rational, S.knots_u.tobytes(), S.knots_v.tobytes())
+        groups.setdefault(key, []).append(q)
+    for (pu, pv, rational, _, _), g in groups.items():
+        S0 = surfaces[g[0]]
+        (u0, u1), (v0, v1) = S0.domain
+        uu, vv = np.clip(u[g], u0, u1).ravel(), np.clip(v[g], v0, v1).ravel()
+        su = find_span(S0.knots_u, pu, S0.nu, uu)
+        sv = find_span(S0.knots_v, pv, S0.nv, vv)
+        Nu = basis_derivatives(S0.knots_u, pu, su, uu, 2)  # (3, G m, pu + 1)
+        Nv = basis_derivatives(S0.knots_v, pv, sv, vv, 2)
+        src = np.stack([surfaces[q].homogeneous if rational else surfaces[q].poles for q in g])
+        qi = np.repeat(np.arange(len(g)), m)
+        iu = su[:, None] - pu + np.arange(pu + 1)
+        iv = sv[:, None] - pv + np.arange(pv + 1)
+        local = src[qi[:, None, None], iu[:, :, None], iv[:, None, :]]  # (G m, pu+1, pv+1, d)
+        A = np.einsum("kmjd,lmj->klmd", np.einsum("kmi,mijd->kmjd", Nu, local), Nv)
+        rows = (np.asarray(g)[:, None] * m + np.arange(m)).ravel()
+        D[:, :, rows] = _rational_derivs_2d(A, 2) if rational else A
+    return D
 
 
 def _normal_curvatures(X: np.ndarray, H: np.ndarray) -> np.ndarray:
@@ -1127,43 +1167,53 @@ def _normal_curvatures(X: np.ndarray, H: np.ndarray) -> np.ndarray:
 
 def _measure(quads, sides, C, nC, order, mismatch, size) -> FillReport:
     """Normal angles, gaps and normal-curvature jumps across every boundary curve and spoke,
-    sampled at interior points of each edge: every quad is evaluated once, on all four of its
-    edges, and every neighbour once, along its whole curve."""
+    sampled at interior points of each edge: all quads are evaluated in one pass, on all four
+    of their edges, and all neighbours in one, along their whole curves."""
     N = len(quads)
     t = _measure_t()
     m = t.size
     z, o = np.zeros_like(t), np.ones_like(t)
     # per quad, its edges v = 0, u = 0, u = 1, v = 1 (in that order, m points each)
     uq, vq = np.concatenate([t, z, o, t]), np.concatenate([z, t, t, o])
-    Q = [_frames(q, uq, vq) for q in quads]
+    D = _stacked_derivatives(quads, np.tile(uq, (N, 1)), np.tile(vq, (N, 1)))
+    nQ, HQ = _forms(D)
+    P, Sv = D[0, 0].reshape(N, 4, m, 3), D[0, 1].reshape(N, 4, m, 3)
+    nQ, HQ = nQ.reshape(N, 4, m, 3), HQ.reshape(N, 4, m, 3, 3)
+    nxt = (np.arange(N) + 1) % N
 
-    def part(k, j):
-        return tuple(x[j * m:(j + 1) * m] for x in Q[k % N])
+    # boundary: side k's first half is quad k's v = 0, its second half quad k+1's u = 0
+    # (reversed), at the curve parameters _side_measure_t()
+    ts = _side_measure_t()
+    st = [_params_at(side, ts) for side in sides]
+    DF = _stacked_derivatives([side.F for side in sides], np.stack([x[0] for x in st]),
+                              np.stack([x[1] for x in st]))
+    nF, HF = _forms(DF)
+    sign = np.repeat([side.sign for side in sides], ts.size)
+    nF, HF = sign[:, None] * nF, sign[:, None, None] * HF
+    B = np.concatenate([_jets(side.curve, ts, 1) for side in sides], axis=1)
+    Pq = np.concatenate([P[:, 0], P[nxt, 1]], axis=1).reshape(-1, 3)
+    nq = np.concatenate([nQ[:, 0], nQ[nxt, 1]], axis=1).reshape(-1, 3)
+    Hq = np.concatenate([HQ[:, 0], HQ[nxt, 1]], axis=1).reshape(-1, 3, 3)
+    b_gap = float(np.max(np.linalg.norm(Pq - B[0], axis=1)))
+    X = _unit(np.cross(nq, B[1]))
+    kF = np.sign(np.sum(nq * nF, 1)) * _normal_curvatures(X, HF)
+    angles = _line_angles(nq, nF).reshape(N, -1).max(axis=1)
+    jumps = np.abs(_normal_curvatures(X, Hq) - kF).reshape(N, -1).max(axis=1)
+    b_ang = {side.index: float(a) for side, a in zip(sides, angles, strict=True)}
+    b_jump = {side.index: float(j) for side, j in zip(sides, jumps, strict=True)}
 
-    b_ang, b_gap, b_jump = {}, 0.0, {}
-    for k, side in enumerate(sides):
-        # first half: quad k, v = 0, u = t; second half: quad k+1, u = 0, v = t (reversed)
-        ts = _side_measure_t()
-        nF, HF = side.frame(ts)
-        B = _jets(side.curve, ts, 1)
-        P, _, nq, Hq = (np.concatenate(x) for x in zip(part(k, 0), part(k + 1, 1), strict=True))
-        b_gap = max(b_gap, float(np.max(np.linalg.norm(P - B[0], axis=1))))
-        X = _unit(np.cross(nq, B[1]))
-        kq = _normal_curvatures(X, Hq)
-        kF = np.sign(np.sum(nq * nF, 1)) * _normal_curvatures(X, HF)
-        b_ang[side.index] = float(np.max(_line_angles(nq, nF)))
-        b_jump[side.index] = float(np.max(np.abs(kq - kF)))
-    s_ang, s_gap, s_jump = {}, 0.0, {}
-    for k in range(N):
-        Pa, Sa, na, Ha = part(k, 2)
-        Pb, _, nb, Hb = part(k + 1, 3)
-        s_gap = max(s_gap, float(np.max(np.linalg.norm(Pa - Pb, axis=1))))
-        s_ang[k] = float(np.max(_line_angles(na, nb)))
-        X = _unit(np.cross(na, Sa))
-        kb = np.sign(np.sum(na * nb, 1)) * _normal_curvatures(X, Hb)
-        s_jump[k] = float(np.max(np.abs(_normal_curvatures(X, Ha) - kb)))
-    jumps = list(b_jump.values()) + list(s_jump.values())
-    reached = "G2" if max(jumps) * size <= _G2_JUMP else "G1"
+    # spokes: quad k's u = 1 against quad k+1's v = 1
+    Pa, Sa, na, Ha = (x[:, 2].reshape(-1, *x.shape[3:]) for x in (P, Sv, nQ, HQ))
+    Pb, nb, Hb = (x[nxt, 3].reshape(-1, *x.shape[3:]) for x in (P, nQ, HQ))
+    s_gap = float(np.max(np.linalg.norm(Pa - Pb, axis=1)))
+    X = _unit(np.cross(na, Sa))
+    kb = np.sign(np.sum(na * nb, 1)) * _normal_curvatures(X, Hb)
+    angles = _line_angles(na, nb).reshape(N, -1).max(axis=1)
+    jumps = np.abs(_normal_curvatures(X, Ha) - kb).reshape(N, -1).max(axis=1)
+    s_ang = {k: float(a) for k, a in enumerate(angles)}
+    s_jump = {k: float(j) for k, j in enumerate(jumps)}
+    every = list(b_jump.values()) + list(s_jump.values())
+    reached = "G2" if max(every) * size <= _G2_JUMP else "G1"
     return FillReport(
         boundary_angles=b_ang, seam_angles=s_ang, boundary_gap=b_gap, seam_gap=s_gap,
         boundary_curvature_jumps=b_jump, seam_curvature_jumps=s_jump, continuity=reached,
