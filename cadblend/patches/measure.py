@@ -197,6 +197,52 @@ def family_deviation(
 # ------------------------------------------------------------------------------------------------
 
 
+def _grid_start(surface: BSplineSurface, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Start parameters for :func:`project_to_surface`: the nearest point of a sample grid,
+    moved to the minimum of the quadratic through the squared distances at it and its eight
+    grid neighbours (a finite-difference Newton step, kept within one grid cell, taken only
+    where that quadratic is convex). Coordinates are taken relative to the grid's centre so
+    that the squared distances keep their digits far from the origin."""
+    (u0, u1), (v0, v1) = surface.domain
+    nu = int(np.clip(4 * (surface.nu - surface.degree_u) + 1, 33, 129))
+    nv = int(np.clip(4 * (surface.nv - surface.degree_v) + 1, 33, 129))
+    su, sv = np.linspace(u0, u1, nu), np.linspace(v0, v1, nv)
+    G = surface.evaluate_grid(su, sv).reshape(-1, surface.dim)
+    centre = G.mean(axis=0)
+    G = G - centre
+    q = p - centre
+    # |q - G|^2 up to the per-point constant |q|^2, which neither the argmin nor the
+    # differences below need
+    d2 = q @ G.T
+    d2 *= -2.0
+    d2 += np.einsum("ij,ij->i", G, G)[None, :]
+    k = np.argmin(d2, axis=1)
+    i, j = k // nv, k % nv
+    ic, jc = np.clip(i, 1, nu - 2), np.clip(j, 1, nv - 2)
+    rows = np.arange(p.shape[0])[:, None, None]
+    f = d2.reshape(-1, nu, nv)[rows, ic[:, None, None] + _NB[:, None],
+                                jc[:, None, None] + _NB[None, :]]  # (m, 3, 3)
+    fu = 0.5 * (f[:, 2, 1] - f[:, 0, 1])
+    fv = 0.5 * (f[:, 1, 2] - f[:, 1, 0])
+    fuu = f[:, 2, 1] - 2.0 * f[:, 1, 1] + f[:, 0, 1]
+    fvv = f[:, 1, 2] - 2.0 * f[:, 1, 1] + f[:, 1, 0]
+    fuv = 0.25 * (f[:, 2, 2] - f[:, 2, 0] - f[:, 0, 2] + f[:, 0, 0])
+    det = fuu * fvv - fuv * fuv
+    ok = (fuu > 0) & (det > 1e-12 * fuu * fvv)
+    det = np.where(ok, det, 1.0)
+    x = np.where(ok, -(fvv * fu - fuv * fv) / det, i - ic)
+    y = np.where(ok, -(fuu * fv - fuv * fu) / det, j - jc)
+    far = (np.abs(x) > 1.0) | (np.abs(y) > 1.0)  # outside the fitted cell: the grid point
+    x, y = np.where(far, i - ic, x), np.where(far, j - jc, y)
+    hu, hv = (u1 - u0) / (nu - 1), (v1 - v0) / (nv - 1)
+    u = np.clip(u0 + (ic + x) * hu, u0, u1)
+    v = np.clip(v0 + (jc + y) * hv, v0, v1)
+    return u, v
+
+
+_NB = np.arange(-1, 2)
+
+
 def project_to_surface(
     surface: BSplineSurface, points: np.ndarray, guess: tuple[np.ndarray, np.ndarray] | None = None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -209,18 +255,12 @@ def project_to_surface(
     p = np.asarray(points, dtype=float).reshape(-1, surface.dim)
     (u0, u1), (v0, v1) = surface.domain
     if guess is None:
-        nu = int(np.clip(4 * (surface.nu - surface.degree_u) + 1, 33, 129))
-        nv = int(np.clip(4 * (surface.nv - surface.degree_v) + 1, 33, 129))
-        su, sv = np.linspace(u0, u1, nu), np.linspace(v0, v1, nv)
-        G = surface.evaluate_grid(su, sv).reshape(-1, surface.dim)
-        d2 = (
-            np.sum(p**2, axis=1)[:, None] - 2.0 * p @ G.T + np.sum(G**2, axis=1)[None, :]
-        )
-        k = np.argmin(d2, axis=1)
-        u, v = su[k // nv], sv[k % nv]
+        u, v = _grid_start(surface, p)
     else:
         u, v = (np.asarray(g, dtype=float).copy() for g in guess)
     span = max(u1 - u0, v1 - v0)
+    done = 1e-15 * span
+    last = None
     # a few points (one edge's samples): the basis functions are cheaper than building the
     # power tables of the nine partial derivatives
     few = p.shape[0] <= _FEW_POINTS
@@ -247,10 +287,18 @@ def project_to_surface(
         dv = -(A * g2 - B * g1) / det
         un = np.clip(u + du, u0, u1)
         vn = np.clip(v + dv, v0, v1)
-        step = max(float(np.max(np.abs(un - u))), float(np.max(np.abs(vn - v))))
+        step = np.maximum(np.abs(un - u), np.abs(vn - v))
         u, v = un, vn
-        if step <= 1e-15 * span:
+        if float(np.max(step)) <= done:
             break
+        # the next step, foreseen from the contraction of this one against the last (an upper
+        # bound for Newton's quadratic convergence, exact for a linear one): below the
+        # threshold everywhere, the iterate is already converged to round-off
+        if last is not None:
+            ratio = step / np.maximum(np.maximum(last, step), 1e-300)
+            if float(np.max(ratio)) <= 0.1 and float(np.max(step * ratio)) <= 0.5 * done:
+                break
+        last = step
     dist = np.linalg.norm(surface.evaluate(u, v) - p, axis=1)
     return u, v, dist
 
