@@ -36,14 +36,13 @@ def rose_curve() -> cb.BlendingCurve:
 
 def build() -> GalleryModel:
     curve = rose_curve().to_bspline()  # exact periodic degree-7 B-spline
-    solid = cb.occ.pipe(curve, RADIUS)
-    dev = cb.occ.pipe_deviation(solid, curve, RADIUS)
+    solid, dev = cb.occ.pipe(curve, RADIUS, report=True)
     fid = Fidelity(
         exact=False,
         max_deviation=dev,
         continuity=curve.fidelity.continuity,
         note=f"spine: {curve.fidelity.note}; tube: OpenCascade sweep, {dev:.3g} from the exact "
-        "tube (radius and section offset, measured on a 17 x 2001 grid of its surface)",
+        "tube (distance to the spine, measured on a 17 x 2001 grid of its surface)",
     )
     return GalleryModel(
         shape=solid,

@@ -124,7 +124,8 @@ def pipe(
     binormal: Sequence[float] | None = None,
     max_segments: int = 1000,
     tol: float | None = None,
-) -> TopoDS_Solid:
+    report: bool = False,
+) -> TopoDS_Solid | tuple[TopoDS_Solid, float | None]:
     """A solid tube of circular cross-section ``radius`` along ``spine``, its distance from the
     exact tube measured (:func:`pipe_deviation`) and bounded.
 
@@ -145,9 +146,11 @@ def pipe(
             the 14-petal rose need a few hundred; OCCT's default of 30 fails there).
         tol: largest accepted distance of the tube from the exact tube of ``radius`` about a
             ``BSplineCurve`` spine (default ``1e-3 * radius``); other spines are not measured.
+        report: also return the measured distance (``None`` for a spine that is not measured).
 
     Returns:
-        A valid solid with positive volume; a closed spine gives a closed tube.
+        A valid solid with positive volume; a closed spine gives a closed tube (with ``report``,
+        ``(solid, distance)``).
 
     Raises:
         InputError: bad radius or binormal. OCCError: the sweep failed or is invalid.
@@ -176,6 +179,7 @@ def pipe(
         raise OCCError("pipe: " + "; ".join(failures))
     from ..nurbs import BSplineCurve
 
+    dev = None
     if isinstance(spine, BSplineCurve):
         limit = 1e-3 * r if tol is None else float(tol)
         dev = pipe_deviation(solid, spine, r)
@@ -185,7 +189,7 @@ def pipe(
                 f"radius {r:g} about the spine (accepted {limit:.3g})"
                 + ("; a fixed binormal tilts the sections where the spine leaves the plane "
                    "normal to it: leave binormal=None" if mode == "binormal" else ""))
-    return solid
+    return (solid, dev) if report else solid
 
 
 def _sweep(w: TopoDS_Wire, r: float, mode: str, binormal: np.ndarray | None,

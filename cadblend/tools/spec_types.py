@@ -615,8 +615,7 @@ def _pipe(t: dict[str, Any], ctx: BuildContext) -> Any:
 
     b, r = t.get("binormal"), float(t["radius"])
     spine = ctx.curve(t["curve"], "curve")
-    solid = occ.pipe(spine, r, binormal=None if b is None else tuple(_pts(b)))
-    dev = occ.pipe_deviation(solid, spine, r)
+    solid, dev = occ.pipe(spine, r, binormal=None if b is None else tuple(_pts(b)), report=True)
     ctx.fidelity = Fidelity(False, dev, dict(spine.fidelity.continuity),
                             f"OpenCascade sweep of radius {r:g}: {dev:.3g} from the exact tube "
                             "(measured on a 17 x 2001 grid of its face)")
