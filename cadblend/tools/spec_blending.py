@@ -29,7 +29,9 @@ from .spec_types import (
     _placed,
     _pts,
     bfunction,
+    exactly_one,
     operation_schema,
+    radians_of,
 )
 
 if TYPE_CHECKING:
@@ -38,15 +40,6 @@ if TYPE_CHECKING:
 #: the book's example curves (Lakså §8.2.4) a ``blending_copy`` can name
 EXAMPLES = ("rose", "lifted_rose", "cardioid", "circle")
 ANGLE = {"degrees": NUM, "radians": NUM}
-
-
-def _angle(t: dict[str, Any], ctx: BuildContext, *key: Any, default: float | None = None) -> float:
-    """The angle (radians) of a table that gives ``degrees`` or ``radians`` (exactly one)."""
-    if ("degrees" in t) == ("radians" in t):
-        if default is not None and "degrees" not in t:
-            return default
-        raise ctx.error("give exactly one of degrees and radians", *key)
-    return float(t["radians"]) if "radians" in t else math.radians(float(t["degrees"]))
 
 
 # -- blending-spline copies of curves -----------------------------------------------------------
@@ -75,9 +68,7 @@ def _blending_copy(t: dict[str, Any], ctx: BuildContext) -> BSplineCurve:
     from ..blending import curve_examples
     from ..blending.curves import BlendingCurve
 
-    if ("example" in t) == ("curve" in t):
-        raise ctx.error("give exactly one of example and curve", "example")
-    if "example" in t:
+    if exactly_one(t, ctx, "example", "curve") == "example":
         name = t["example"]
         phi: Any = getattr(curve_examples, name)
         domain = getattr(curve_examples, f"{name.removeprefix('lifted_').upper()}_DOMAIN")
@@ -102,6 +93,7 @@ SURFACE_EXAMPLES: dict[str, dict[str, Any]] = {
     "trefoil": {},
     "bent_horns": {},
 }
+_EXAMPLE_PARAMETERS = sorted({k for params in SURFACE_EXAMPLES.values() for k in params})
 
 
 def _example_surface(t: dict[str, Any], ctx: BuildContext) -> Any:
@@ -109,7 +101,7 @@ def _example_surface(t: dict[str, Any], ctx: BuildContext) -> Any:
 
     name = t["example"]
     known = SURFACE_EXAMPLES[name]
-    for key in ("major_radius", "minor_radius", "radius", "a", "b", "v_range_degrees"):
+    for key in _EXAMPLE_PARAMETERS:
         if key in t and key not in known:
             raise ctx.error(f"the {name} example has no parameter {key} (it has "
                             f"{sorted(known) or 'none'})", key)
@@ -128,7 +120,7 @@ def _example_surface(t: dict[str, Any], ctx: BuildContext) -> Any:
     "example": {"enum": list(SURFACE_EXAMPLES),
                 "description": "one of the book's example surfaces (Lakså §12.3.2)"},
     "surface": {"type": "string", "description": "or a named spec surface"},
-    "major_radius": NUM, "minor_radius": NUM, "radius": NUM, "a": NUM, "b": NUM,
+    **{k: NUM for k in _EXAMPLE_PARAMETERS if k != "v_range_degrees"},
     "v_range_degrees": {"type": "array", "items": NUM, "minItems": 2, "maxItems": 2},
     "vertices": {"type": "array", "items": {"type": "integer", "minimum": 2}, "minItems": 2,
                  "maxItems": 2},
@@ -141,9 +133,7 @@ def _example_surface(t: dict[str, Any], ctx: BuildContext) -> Any:
 def _hermite(t: dict[str, Any], ctx: BuildContext) -> Any:
     from ..blending.surfaces import BlendingSurface
 
-    if ("example" in t) == ("surface" in t):
-        raise ctx.error("give exactly one of example and surface", "example")
-    if "example" in t:
+    if exactly_one(t, ctx, "example", "surface") == "example":
         g = _example_surface(t, ctx)
         kw: dict[str, Any] = {"closed": g.closed, "domain": g.domain}
     else:
@@ -209,7 +199,7 @@ def _sphere_triangles(t: dict[str, Any], ctx: BuildContext) -> PatchSet:
             if op["op"] == "translate":
                 s = s.translate(p, _pts(op["offset"]))
             elif op["op"] == "rotate":
-                s = s.rotate(p, _pts(op["axis"]), _angle(op, ctx, "operations", i))
+                s = s.rotate(p, _pts(op["axis"]), radians_of(op))
             else:
                 s = s.scale(p, float(op["factor"]))
         except CadblendError as exc:
@@ -297,11 +287,14 @@ def _star(t: dict[str, Any], ctx: BuildContext) -> PatchSet:
             if name != "X" and int(a) >= sj.n:
                 raise ctx.error(f"{op['op']}: no vertex {name!r} (a star of {sj.n} lines has "
                                 f"indices 0..{sj.n - 1})", "operations", i, "vertex")
-            if op["op"] == "translate":
-                sj.translate_local(name, _pts(op["offset"]))
-            elif op["op"] == "rotate":
-                sj.rotate_local(name, _pts(op["axis"]), _angle(op, ctx, "operations", i))
-            else:
-                sj.scale_local(name, float(op["factor"]))
+            try:
+                if op["op"] == "translate":
+                    sj.translate_local(name, _pts(op["offset"]))
+                elif op["op"] == "rotate":
+                    sj.rotate_local(name, _pts(op["axis"]), radians_of(op))
+                else:
+                    sj.scale_local(name, float(op["factor"]))
+            except CadblendError as exc:
+                raise ctx.error(f"{op['op']} failed: {exc}", "operations", i) from exc
     return sj.to_patchset()
 

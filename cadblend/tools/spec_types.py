@@ -90,6 +90,21 @@ def _placed(c: Any, table: dict[str, Any]) -> Any:
     return c
 
 
+def radians_of(op: dict[str, Any]) -> float:
+    """The angle of a table that gives exactly one of ``degrees`` and ``radians``, in radians."""
+    if ("degrees" in op) == ("radians" in op):
+        raise InputError("give exactly one of degrees and radians")
+    return float(op["radians"]) if "radians" in op else math.radians(float(op["degrees"]))
+
+
+def exactly_one(t: dict[str, Any], ctx: BuildContext, a: str, b: str) -> str:
+    """Which of the keys ``a`` and ``b`` the table gives; a spec error (at ``a``) unless it gives
+    exactly one."""
+    if (a in t) == (b in t):
+        raise ctx.error(f"give exactly one of {a} and {b}", a)
+    return a if a in t else b
+
+
 def bfunction(table: dict[str, Any] | None) -> Any:
     """The B-function a spec table names (default Beta ``B_1``)."""
     from .. import bfunctions as bf
@@ -429,7 +444,6 @@ KNOTS = {"type": "array", "items": NUM, "minItems": 3,
 def _complex(t: dict[str, Any], ctx: BuildContext) -> Any:
     from ..blending.patch_complex import PatchComplex
     from ..blending.surfaces import BlendingSurface
-    from ..errors import CadblendError
 
     phi = ctx.surface(t["surface"], "surface")
     if not isinstance(phi, BSplineSurface):
@@ -480,10 +494,7 @@ def _complex_op(cx: Any, name: str, op: dict[str, Any]) -> None:
     elif name == "translate":
         cx.translate_local(v, _pts(op["offset"]))
     elif name == "rotate":
-        if ("degrees" in op) == ("radians" in op):
-            raise InputError("rotate: give exactly one of degrees and radians")
-        angle = float(op["radians"]) if "radians" in op else math.radians(float(op["degrees"]))
-        cx.rotate_local(v, _pts(op["axis"]), angle, about=about)
+        cx.rotate_local(v, _pts(op["axis"]), radians_of(op), about=about)
     else:
         cx.scale_local(v, float(op["factor"]), about=about)
 
@@ -492,7 +503,6 @@ def _sheet(obj: Any, face: bool = True) -> Any:
     """The sewn shell of a patch set (a complex, :func:`cadblend.occ.to_shell`: its free edges
     are exactly the unshared ones), else the face of one surface (or the surface itself)."""
     from .. import occ
-    from ..nurbs import PatchSet
 
     if isinstance(obj, PatchSet):
         return occ.to_shell(obj)
@@ -501,12 +511,10 @@ def _sheet(obj: Any, face: bool = True) -> Any:
 
 def _one_surface(ctx: BuildContext, name: str, *key: Any) -> Any:
     """The surface ``name``; a complex (a patch set) is refused with the solids that take it."""
-    from ..nurbs import PatchSet
-
     s = ctx.surface(name, *key)
     if isinstance(s, PatchSet):
         raise ctx.error(f"surface {name!r} is a complex of {len(s)} faces; make its solid with "
-                        "type = \"thicken\" or \"capped\"", *key)
+                        "type = \"thicken\", \"capped\", \"closed\" or \"sewn\"", *key)
     return s
 
 
@@ -685,13 +693,12 @@ def _closed(t: dict[str, Any], ctx: BuildContext) -> Any:
 def _blend(t: dict[str, Any], ctx: BuildContext) -> Any:
     from .. import occ
 
-    if ("surface" in t) == ("surfaces" in t):
-        raise ctx.error("give exactly one of surface and surfaces", "surface")
-    names = [(t["surface"], ("surface",))] if "surface" in t else [
+    one = exactly_one(t, ctx, "surface", "surfaces") == "surface"
+    names = [(t["surface"], ("surface",))] if one else [
         (n, ("surfaces", i)) for i, n in enumerate(t["surfaces"])]
     solids = [occ.blend_solid(_one_surface(ctx, n, *key), thickness=t.get("thickness"))
               for n, key in names]
-    return solids[0] if "surface" in t else occ.compat.make_compound(solids)
+    return solids[0] if one else occ.compat.make_compound(solids)
 
 
 # -- N-sided fills and sewn solids --------------------------------------------------------------
