@@ -14,6 +14,11 @@ ROOT = Path(__file__).resolve().parent.parent
 SPECS = sorted((ROOT / "gallery" / "specs").glob("*.toml"))
 
 
+def _spec_text(name):
+    """The text of the gallery spec ``name``."""
+    return (ROOT / "gallery" / "specs" / f"{name}.toml").read_text(encoding="utf-8")
+
+
 def test_published_schema_is_the_registry_schema():
     assert json.loads(SCHEMA_PATH.read_text(encoding="utf-8")) == json.loads(json.dumps(schema()))
 
@@ -145,7 +150,7 @@ def test_curves_that_do_not_meet_name_the_surface(tmp_path):
     assert "coons failed" in str(e.value)
 
 
-TUBES = (ROOT / "gallery" / "specs" / "fill_three_tubes.toml").read_text(encoding="utf-8")
+TUBES = _spec_text("fill_three_tubes")
 
 
 def _line_of(text, needle, after=""):
@@ -299,7 +304,7 @@ def test_a_complex_is_refused_by_one_face_solids(tmp_path):
     assert e.value.key == "solid.surface" and "complex of 24 faces" in str(e.value)
 
 
-LID = (ROOT / "gallery" / "specs" / "lid.toml").read_text(encoding="utf-8")
+LID = _spec_text("lid")
 
 
 @pytest.mark.occ
@@ -317,16 +322,12 @@ def test_coons_g1_with_an_unknown_neighbour_or_a_gap_says_where(tmp_path):
 
 @pytest.mark.occ
 def test_scattered_with_too_few_values_says_where(tmp_path):
-    text = (ROOT / "gallery" / "specs" / "terrain.toml").read_text(encoding="utf-8")
+    text = _spec_text("terrain")
     cut = text.index("values = [") + len("values = [")
     text = text[:cut] + text[cut:].split("\n", 2)[2]  # drop the first value
     err = _build_error(tmp_path, text)
     assert err.key == "surfaces.top.values"
     assert "150 points need 150 values, got 149" in str(err)
-
-
-def _spec_text(name):
-    return (ROOT / "gallery" / "specs" / f"{name}.toml").read_text(encoding="utf-8")
 
 
 @pytest.mark.occ
