@@ -76,7 +76,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -579,120 +579,156 @@ class _Reference:
     tangent plane) from radius ``L`` to 0: the domain is the hole developed about its centre
     (for a spherical cap, its azimuthal equidistant map), so that near the centre the map is the
     second-order jet ``C + x + II_C(x, x) n_C / 2`` and the quads' data are smooth there.
+
+    The radial data of all sides are sampled at the same parameters, so they are interpolated
+    by one spline with the sides stacked (``q(j, t)`` reads side ``j``); the map and the domain
+    quads are evaluated for many points of many quads in one call.
     """
 
     def __init__(self, sides: list[_Side], C: np.ndarray, nC: np.ndarray, HC: np.ndarray
                  ) -> None:
         self.sides, self.C, self.nC, self.HC = sides, C, nC, HC
-        self.N = len(sides)
-        t = _REFERENCE_T
-        raw = []
-        for side in sides:
-            B = side.curve.evaluate(t)
-            n, H = side.frame(t)
-            r, kappa, L, T = _radial_data(B, n, H, C, nC)
-            raw.append((t, B, n, L, r, kappa, T))
-        e1 = _unit(-raw[0][6][0] + (raw[0][6][0] @ nC) * nC)
+        self.N = N = len(sides)
+        tt = _REFERENCE_T
+        m = tt.size
+        B = np.concatenate([side.curve.evaluate(tt) for side in sides])
+        frames = [side.frame(tt) for side in sides]
+        r, kappa, L, T = _radial_data(B, np.concatenate([f[0] for f in frames]),
+                                      np.concatenate([f[1] for f in frames]), C, nC)
+        n = np.concatenate([f[0] for f in frames]).reshape(N, m, 3)
+        r, kappa, L, T = r.reshape(N, m, 3), kappa.reshape(N, m), L.reshape(N, m), \
+            T.reshape(N, m, 3)
+        e1 = _unit(-T[0, 0] + (T[0, 0] @ nC) * nC)
         e2 = np.cross(nC, e1)
         self.e1, self.e2 = e1, e2
-        psis = [np.unwrap(np.arctan2(-(rw[6] @ e2), -(rw[6] @ e1))) for rw in raw]
+        psis = np.unwrap(np.arctan2(-(T @ e2), -(T @ e1)), axis=1)
         # make the angles increase around the loop from 0, each side continuing the last
-        for j in range(1, self.N):
-            psis[j] += 2 * np.pi * np.round((psis[j - 1][-1] - psis[j][0]) / (2 * np.pi))
-        Ls = [rw[3] for rw in raw]
+        for j in range(1, N):
+            psis[j] += 2 * np.pi * np.round((psis[j - 1, -1] - psis[j, 0]) / (2 * np.pi))
         # vertices: one angle and one radius for the two sides that meet there
-        Phi = np.array([0.5 * (psis[j - 1][-1] - (2 * np.pi if j == 0 else 0.0) + psis[j][0])
-                        for j in range(self.N)])
-        Lv = np.array([0.5 * (Ls[j - 1][-1] + Ls[j][0]) for j in range(self.N)])
+        prev = np.roll(np.arange(N), 1)
+        shift = np.zeros(N)
+        shift[0] = 2 * np.pi  # side N - 1 ends one turn ahead of side 0's start
+        Phi = 0.5 * (psis[prev, -1] - shift + psis[:, 0])
+        Lv = 0.5 * (L[prev, -1] + L[:, 0])
         Phi = np.append(Phi, Phi[0] + 2 * np.pi)
-        self.data, self.inverse, self.angles = [], [], Phi
-        for j, (tt, _, n, L, r, kappa, _) in enumerate(raw):
-            psi = psis[j] + (Phi[j] - psis[j][0]) * (1 - tt) + (Phi[j + 1] - psis[j][-1]) * tt
-            L = L + (Lv[j] - L[0]) * (1 - tt) + (Lv[(j + 1) % self.N] - L[-1]) * tt
-            # a side seen edge-on from the centre (a wall under a cap) barely turns: keep its
-            # angular speed at least _MIN_TURN of the mean, blending towards the uniform turn
-            speed = np.diff(psi) / np.diff(tt)
-            mean = (psi[-1] - psi[0]) / (tt[-1] - tt[0])
-            if mean <= 0:
-                raise GeometryError(
-                    f"seen from the centre {np.round(C, 6).tolist()} boundary curve "
-                    f"{sides[j].index} runs backwards around the hole: the hole is too far "
-                    "from star-shaped for a split at one centre"
-                )
-            low = float(np.min(speed)) / mean
-            if low < _MIN_TURN:
-                mu = 1.0
-                psi = (1 - mu) * psi + mu * (psi[0] + (psi[-1] - psi[0]) * (tt - tt[0]))
-            q = np.concatenate([L[:, None] * r, (L * L * kappa)[:, None] * n, L[:, None],
-                                psi[:, None]], axis=1)
-            self.data.append(make_interp_spline(tt, q, k=5))
-            self.inverse.append(make_interp_spline(psi, tt, k=5))
+        nxt = np.append(np.arange(1, N), 0)
+        psi = psis + (Phi[:-1, None] - psis[:, :1]) * (1 - tt) + (Phi[1:, None] - psis[:, -1:]) * tt
+        L = L + (Lv[:, None] - L[:, :1]) * (1 - tt) + (Lv[nxt, None] - L[:, -1:]) * tt
+        mean = (psi[:, -1] - psi[:, 0]) / (tt[-1] - tt[0])
+        if np.any(mean <= 0):
+            j = int(np.flatnonzero(mean <= 0)[0])
+            raise GeometryError(
+                f"seen from the centre {np.round(C, 6).tolist()} boundary curve "
+                f"{sides[j].index} runs backwards around the hole: the hole is too far "
+                "from star-shaped for a split at one centre"
+            )
+        # a side seen edge-on from the centre (a wall under a cap) barely turns: keep its
+        # angular speed at least _MIN_TURN of the mean, turning it uniformly
+        low = np.min(np.diff(psi, axis=1) / np.diff(tt), axis=1) / mean < _MIN_TURN
+        psi[low] = psi[low, :1] + (psi[low, -1:] - psi[low, :1]) * (tt - tt[0])
+        q = np.concatenate([L[..., None] * r, (L * L * kappa)[..., None] * n, L[..., None],
+                            psi[..., None]], axis=2)  # (N, m, 8)
+        self._data = make_interp_spline(tt, q.transpose(1, 0, 2), k=5)
+        self.inverse = [make_interp_spline(psi[j], tt, k=5) for j in range(N)]
+        self.angles = Phi
 
-    def boundary(self, j: int, t: np.ndarray) -> np.ndarray:
-        """Domain points of side ``j`` at curve parameters ``t``."""
-        q = self.data[j](t)
+    def q(self, j: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """The radial data ``[L r, L^2 kappa n, L, psi]`` of sides ``j[i]`` at ``t[i]``."""
+        return self._data(t)[np.arange(t.size), j]
+
+    def boundary(self, j: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Domain points of sides ``j[i]`` at curve parameters ``t[i]``."""
+        q = self.q(j, t)
         return q[:, 6:7] * np.stack([np.cos(q[:, 7]), np.sin(q[:, 7])], axis=1)
 
     def direction(self, j: int, t: float) -> np.ndarray:
         """The unit arrival direction at the centre of the ray through ``(j, t)``."""
-        psi = float(self.data[j](np.array([t]))[0, 7])
+        psi = float(self.q(np.array([j]), np.array([t]))[0, 7])
         return -(np.cos(psi) * self.e1 + np.sin(psi) * self.e2)
 
     def __call__(self, X: np.ndarray) -> np.ndarray:
         rho = np.linalg.norm(X, axis=1)
         phi = np.mod(np.arctan2(X[:, 1], X[:, 0]) - self.angles[0], 2 * np.pi) + self.angles[0]
         j = np.clip(np.searchsorted(self.angles, phi, side="right") - 1, 0, self.N - 1)
-        out = np.empty((X.shape[0], 3))
+        t, B = np.empty(X.shape[0]), np.empty((X.shape[0], 3))
         for k in range(self.N):
             m = j == k
-            if not np.any(m):
-                continue
-            t = np.clip(self.inverse[k](phi[m]), 0.0, 1.0)
-            q = self.data[k](t)
-            B = self.sides[k].curve.evaluate(t)
-            L = q[:, 6]
-            T = -(np.cos(phi[m])[:, None] * self.e1 + np.sin(phi[m])[:, None] * self.e2)
-            kC = np.einsum("mi,ij,mj->m", T, self.HC, T)
-            out[m] = _quintic_hermite(B, q[:, 0:3], q[:, 3:6], self.C, L[:, None] * T,
-                                      (L * L * kC)[:, None] * self.nC, 1.0 - rho[m] / L)
-        return out
+            if np.any(m):
+                t[m] = np.clip(self.inverse[k](phi[m]), 0.0, 1.0)
+                B[m] = self.sides[k].curve.evaluate(t[m])
+        q = self.q(j, t)
+        L = q[:, 6]
+        T = -(np.cos(phi)[:, None] * self.e1 + np.sin(phi)[:, None] * self.e2)
+        kC = np.einsum("mi,ij,mj->m", T, self.HC, T)
+        return _quintic_hermite(B, q[:, 0:3], q[:, 3:6], self.C, L[:, None] * T,
+                                (L * L * kC)[:, None] * self.nC, 1.0 - rho / L)
 
-    def quad_domain(self, k: int) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
-        """The bilinear Coons map of the domain quad ``k``: corners vertex ``k`` (0, 0),
-        midpoint ``k`` (1, 0), midpoint ``k - 1`` (0, 1), centre (1, 1); its boundary edges are
-        the domain images of the curve halves at the same parameters as the quad's."""
+    def quad_domain(self, k: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """The bilinear Coons maps of the domain quads ``k[i]`` at ``(u[i], v[i])``: quad ``k``
+        has the corners vertex ``k`` (0, 0), midpoint ``k`` (1, 0), midpoint ``k - 1`` (0, 1)
+        and the centre (1, 1); its boundary edges are the domain images of the curve halves at
+        the same parameters as the quad's."""
         p = (k - 1) % self.N
-        vk = self.boundary(k, np.array([0.0]))[0]
-
-        def x(u, v):
-            U, V = u[:, None], v[:, None]
-            g0 = self.boundary(k, 0.5 * u)
-            c0 = self.boundary(p, 1.0 - 0.5 * v)
-            return (1 - U) * c0 + (1 - V) * g0 - (1 - U) * (1 - V) * vk
-
-        return x
+        U, V = u[:, None], v[:, None]
+        g0 = self.boundary(k, 0.5 * u)
+        c0 = self.boundary(p, 1.0 - 0.5 * v)
+        vk = self.boundary(k, np.zeros(k.size))
+        return (1 - U) * c0 + (1 - V) * g0 - (1 - U) * (1 - V) * vk
 
 
 #: one-sided finite-difference weights (first derivative: 5 points, second: 6 points)
 _FD1 = np.array([-25.0, 48.0, -36.0, 16.0, -3.0]) / 12.0
 _FD2 = np.array([45.0, -154.0, 214.0, -156.0, 61.0, -10.0]) / 12.0
+#: the quad edges whose reference data the fits need, and the corners with a twist
+_EDGES = ("c0", "c1", "g0", "g1")
+_TWIST_CORNERS = ((0, 1), (1, 0), (1, 1))
 
 
-def _ideal(ref: _Reference, x: Callable, edge: str, t: np.ndarray
-           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The reference quad map ``ref(x(u, v))`` along one quad edge: points, first and second
-    derivatives across the edge (into the quad for c0/g0, out of it for c1/g1), by one-sided
-    finite differences from inside the quad."""
-    fixed = {"c0": 0.0, "g0": 0.0, "c1": 1.0, "g1": 1.0}[edge]
-    step = _FD if fixed == 0.0 else -_FD
-    k = np.arange(6)
-    other = np.full(t.size, fixed)[None, :] + step * k[:, None]  # (6, m)
-    along = np.broadcast_to(t, other.shape)
-    uu, vv = (other, along) if edge[0] == "c" else (along, other)
-    P = ref(x(uu.ravel(), vv.ravel())).reshape(6, t.size, 3)
-    d1 = np.einsum("k,kmd->md", _FD1, P[:5]) / step
-    d2 = np.einsum("k,kmd->md", _FD2, P) / (step * step)
-    return P[0], d1, d2
+def _ideals(ref: _Reference, t: np.ndarray) -> tuple[list[dict[str, tuple[np.ndarray, ...]]],
+                                                     list[dict[tuple[int, int], np.ndarray]]]:
+    """The reference quad maps ``ref(x_k(u, v))`` of all quads, in one evaluation.
+
+    Per quad ``k``: along each edge (``c0``/``c1``: ``u = 0``/``1``, ``g0``/``g1``: ``v = 0``/``1``)
+    at the parameters ``t``, the points and the first and second derivatives across the edge
+    (into the quad for c0/g0, out of it for c1/g1) by one-sided finite differences from inside
+    the quad; and the twists ``S_uv`` at the corners where the map is smooth: the two boundary
+    midpoints and the centre (at the boundary vertex the map joins two sides along a ray and
+    has no twist)."""
+    N, m = ref.N, t.size
+    s6, s5 = np.arange(6), np.arange(5)
+    us, vs = [], []
+    for edge in _EDGES:
+        fixed = 0.0 if edge[1] == "0" else 1.0
+        step = _FD if fixed == 0.0 else -_FD
+        other = np.full(m, fixed)[None, :] + step * s6[:, None]  # (6, m)
+        along = np.broadcast_to(t, other.shape)
+        uu, vv = (other, along) if edge[0] == "c" else (along, other)
+        us.append(uu.ravel())
+        vs.append(vv.ravel())
+    for cu, cv in _TWIST_CORNERS:
+        hu, hv = (_FD if cu == 0 else -_FD), (_FD if cv == 0 else -_FD)
+        us.append(np.repeat(cu + hu * s5, 5))
+        vs.append(np.tile(cv + hv * s5, 5))
+    u, v = np.concatenate(us), np.concatenate(vs)
+    per = u.size
+    k = np.repeat(np.arange(N), per)
+    P = ref(ref.quad_domain(k, np.tile(u, N), np.tile(v, N))).reshape(N, per, 3)
+    ne = 6 * m * len(_EDGES)
+    E = P[:, :ne].reshape(N, len(_EDGES), 6, m, 3)
+    steps = np.array([_FD if e[1] == "0" else -_FD for e in _EDGES])[None, :, None, None]
+    d1 = np.einsum("k,qekmd->qemd", _FD1, E[:, :, :5]) / steps
+    d2 = np.einsum("k,qekmd->qemd", _FD2, E) / (steps * steps)
+    W = P[:, ne:].reshape(N, len(_TWIST_CORNERS), 5, 5, 3)
+    tw = np.einsum("i,j,qcijd->qcd", _FD1, _FD1, W)
+    edges = [{e: (E[q, i, 0], d1[q, i], d2[q, i]) for i, e in enumerate(_EDGES)}
+             for q in range(N)]
+    twists = []
+    for q in range(N):
+        twists.append({(cu, cv): tw[q, i] / ((_FD if cu == 0 else -_FD) * (_FD if cv == 0
+                                                                             else -_FD))
+                       for i, (cu, cv) in enumerate(_TWIST_CORNERS)})
+    return edges, twists
 
 
 # ------------------------------------------------------------------------------------------------
@@ -799,18 +835,20 @@ class _Spoke:
     N: BSplineCurve  # carrier: tangent-plane field transversal to the spoke
 
 
-def _spoke(ref: _Reference, k: int) -> _Spoke:
-    """Spoke ``k`` (the reference ray through the midpoint of side ``k``) and its carrier."""
+def _spoke(ref: _Reference, k: int, ideal: tuple[np.ndarray, ...]) -> _Spoke:
+    """Spoke ``k`` (the reference ray through the midpoint of side ``k``) and its carrier;
+    ``ideal``: the reference's points and cross derivatives along it (:func:`_ideals`, the
+    ``c1`` edge of quad ``k``)."""
     side = ref.sides[k]
     half = np.array([0.5])
-    q = ref.data[k](half)[0]
+    q = ref.q(np.array([k]), half)[0]
     M = side.curve.evaluate(half)[0]
     nM, HM = (a[0] for a in side.frame(half))
     T = ref.direction(k, 0.5)
     L = q[6]
     d0, dd0n, d1, dd1n = q[0:3], q[3:6] @ nM, L * T, L * L * float(T @ ref.HC @ T)
     ts = _samples(_SPANS)
-    P, D, _ = _ideal(ref, ref.quad_domain(k), "c1", ts)
+    P, D, _ = ideal
     cons = [(0.0, 0, None, M), (0.0, 1, None, d0), (1.0, 0, None, ref.C), (1.0, 1, None, d1),
             (0.0, 2, nM, dd0n), (1.0, 2, ref.nC, dd1n)]
     curve = _fit_constrained(3, _SPANS, ts, P, cons)
@@ -861,24 +899,6 @@ def _ab_fit(e: _Edge, ts: np.ndarray, slopes: bool) -> BSplineCurve:
     if slopes:
         cons += [(0.0, 1, None, e.slope[0]), (1.0, 1, None, e.slope[1])]
     return _fit_constrained(3, _SPANS, ts, e.ab_ideal, cons, e.weight)
-
-
-def _ideal_twists(ref: _Reference, x: Callable) -> dict[tuple[int, int], np.ndarray]:
-    """The twists ``S_uv`` of the reference quad map at the corners where it is smooth: the
-    two boundary midpoints and the centre (one-sided finite differences from inside the quad).
-    At the boundary vertex the map joins two sides along a ray and has no twist."""
-    out = {}
-    k = np.arange(5)
-    for cu in (0, 1):
-        for cv in (0, 1):
-            if cu == cv == 0:
-                continue
-            hu, hv = (_FD if cu == 0 else -_FD), (_FD if cv == 0 else -_FD)
-            uu = (cu + hu * k)[:, None] * np.ones(5)[None, :]
-            vv = np.ones(5)[:, None] * (cv + hv * k)[None, :]
-            P = ref(x(uu.ravel(), vv.ravel())).reshape(5, 5, 3)
-            out[cu, cv] = np.einsum("i,j,ijd->d", _FD1, _FD1, P) / (hu * hv)
-    return out
 
 
 def _solve_quad(edges: dict[str, _Edge], twists: dict[tuple[int, int], np.ndarray], k: int,
@@ -1312,14 +1332,15 @@ def fill(
     C, nC, HC = _centre(B, np.concatenate([f[0] for f in frames]),
                         np.concatenate([f[1] for f in frames]), centroid, size)
     ref = _Reference(sides, C, nC, HC)
-    spokes = [_spoke(ref, k) for k in range(N)]
+    ts = _samples(_SPANS)
+    ideal, twists = _ideals(ref, ts)
+    spokes = [_spoke(ref, k, ideal[k]["c1"]) for k in range(N)]
 
     halves = []
     for side in sides:
         pieces = [_halves(f) for f in (side.curve, side.N)]
         halves.append(tuple((pieces[0][h].reparametrize(0, 1), pieces[1][h].reparametrize(0, 1),
                              _tangent_field(pieces[0][h].reparametrize(0, 1))) for h in (0, 1)))
-    ts = _samples(_SPANS)
     quads, mismatch, formula_dev, corner_dev = [], {}, 0.0, 0.0
     for k in range(N):
         (g0, Ng0, Tg0), _ = halves[k]
@@ -1334,16 +1355,15 @@ def fill(
             "c1": _Edge("c1", s_k.curve, s_k.N, derivative_curve(s_k.curve), 1.0),
             "g1": _Edge("g1", s_p.curve, s_p.N, derivative_curve(s_p.curve), -1.0),
         }
-        x = ref.quad_domain(k)
         for nm, e in edges.items():
-            _, e.ideal_d, e.ideal_dd = _ideal(ref, x, nm, ts)
+            _, e.ideal_d, e.ideal_dd = ideal[k][nm]
         ta, tb = _jets(g0, [0.0], 1)[1, 0], _jets(c0, [0.0], 1)[1, 0]
         if np.arctan2(np.linalg.norm(np.cross(ta, tb)), -(ta @ tb)) > _FLAT_VERTEX:
             # a real corner: two sides with different radial data meet along the vertex ray,
             # the reference is kinked there; fit the boundary halves away from it
             w = np.clip(ts / _CORNER_REACH, 0.0, 1.0) ** 2
             edges["g0"].weight = edges["c0"].weight = w
-        mm = _solve_quad(edges, _ideal_twists(ref, x), k, tol)
+        mm = _solve_quad(edges, twists[k], k, tol)
         mismatch[k] = mm[0, 0]
         if twist_policy == "strict" and mm[0, 0] > max(tol, 1e-9 * size):
             raise CompatibilityError(
