@@ -580,9 +580,9 @@ class _Reference:
     (for a spherical cap, its azimuthal equidistant map), so that near the centre the map is the
     second-order jet ``C + x + II_C(x, x) n_C / 2`` and the quads' data are smooth there.
 
-    The radial data of all sides are sampled at the same parameters, so they are interpolated
-    by one spline with the sides stacked (``q(j, t)`` reads side ``j``); the map and the domain
-    quads are evaluated for many points of many quads in one call.
+    The radial data ``[L r, L^2 kappa n, L, psi]`` of all sides are sampled at the same
+    parameters and interpolated in one solve (``data[j]`` is side ``j``'s); the map and the
+    domain quads are evaluated for many points of many quads in one call.
     """
 
     def __init__(self, sides: list[_Side], C: np.ndarray, nC: np.ndarray, HC: np.ndarray
@@ -629,35 +629,34 @@ class _Reference:
         psi[low] = psi[low, :1] + (psi[low, -1:] - psi[low, :1]) * (tt - tt[0])
         q = np.concatenate([L[..., None] * r, (L * L * kappa)[..., None] * n, L[..., None],
                             psi[..., None]], axis=2)  # (N, m, 8)
-        self._data = make_interp_spline(tt, q.transpose(1, 0, 2), k=5)
+        data = make_interp_spline(tt, q.transpose(1, 0, 2), k=5)
+        self.data = [BSpline.construct_fast(data.t, np.ascontiguousarray(data.c[:, j]), 5)
+                     for j in range(N)]
+        self._polar = make_interp_spline(tt, q[..., 6:].transpose(1, 0, 2), k=5)
         self.inverse = [make_interp_spline(psi[j], tt, k=5) for j in range(N)]
         self.angles = Phi
 
-    def q(self, j: np.ndarray, t: np.ndarray) -> np.ndarray:
-        """The radial data ``[L r, L^2 kappa n, L, psi]`` of sides ``j[i]`` at ``t[i]``."""
-        return self._data(t)[np.arange(t.size), j]
-
     def boundary(self, j: np.ndarray, t: np.ndarray) -> np.ndarray:
         """Domain points of sides ``j[i]`` at curve parameters ``t[i]``."""
-        q = self.q(j, t)
-        return q[:, 6:7] * np.stack([np.cos(q[:, 7]), np.sin(q[:, 7])], axis=1)
+        L, psi = self._polar(t)[np.arange(t.size), j].T
+        return L[:, None] * np.stack([np.cos(psi), np.sin(psi)], axis=1)
 
     def direction(self, j: int, t: float) -> np.ndarray:
         """The unit arrival direction at the centre of the ray through ``(j, t)``."""
-        psi = float(self.q(np.array([j]), np.array([t]))[0, 7])
+        psi = float(self.data[j](np.array([t]))[0, 7])
         return -(np.cos(psi) * self.e1 + np.sin(psi) * self.e2)
 
     def __call__(self, X: np.ndarray) -> np.ndarray:
         rho = np.linalg.norm(X, axis=1)
         phi = np.mod(np.arctan2(X[:, 1], X[:, 0]) - self.angles[0], 2 * np.pi) + self.angles[0]
         j = np.clip(np.searchsorted(self.angles, phi, side="right") - 1, 0, self.N - 1)
-        t, B = np.empty(X.shape[0]), np.empty((X.shape[0], 3))
+        q, B = np.empty((X.shape[0], 8)), np.empty((X.shape[0], 3))
         for k in range(self.N):
             m = j == k
             if np.any(m):
-                t[m] = np.clip(self.inverse[k](phi[m]), 0.0, 1.0)
-                B[m] = self.sides[k].curve.evaluate(t[m])
-        q = self.q(j, t)
+                t = np.clip(self.inverse[k](phi[m]), 0.0, 1.0)
+                q[m] = self.data[k](t)
+                B[m] = self.sides[k].curve.evaluate(t)
         L = q[:, 6]
         T = -(np.cos(phi)[:, None] * self.e1 + np.sin(phi)[:, None] * self.e2)
         kC = np.einsum("mi,ij,mj->m", T, self.HC, T)
@@ -669,11 +668,10 @@ class _Reference:
         has the corners vertex ``k`` (0, 0), midpoint ``k`` (1, 0), midpoint ``k - 1`` (0, 1)
         and the centre (1, 1); its boundary edges are the domain images of the curve halves at
         the same parameters as the quad's."""
-        p = (k - 1) % self.N
         U, V = u[:, None], v[:, None]
-        g0 = self.boundary(k, 0.5 * u)
-        c0 = self.boundary(p, 1.0 - 0.5 * v)
-        vk = self.boundary(k, np.zeros(k.size))
+        g0, c0 = np.split(self.boundary(np.concatenate([k, (k - 1) % self.N]),
+                                        np.concatenate([0.5 * u, 1.0 - 0.5 * v])), 2)
+        vk = self.boundary(np.arange(self.N), np.zeros(self.N))[k]
         return (1 - U) * c0 + (1 - V) * g0 - (1 - U) * (1 - V) * vk
 
 
@@ -841,7 +839,7 @@ def _spoke(ref: _Reference, k: int, ideal: tuple[np.ndarray, ...]) -> _Spoke:
     ``c1`` edge of quad ``k``)."""
     side = ref.sides[k]
     half = np.array([0.5])
-    q = ref.q(np.array([k]), half)[0]
+    q = ref.data[k](half)[0]
     M = side.curve.evaluate(half)[0]
     nM, HM = (a[0] for a in side.frame(half))
     T = ref.direction(k, 0.5)
