@@ -294,12 +294,19 @@ class _Side:
     def frame(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Fill-oriented neighbour normals and second fundamental forms at curve parameters
         (the neighbour's own ones are kept per side: the same parameters are asked for several
-        times, before and after the orientation is known)."""
+        times, before and after the orientation is known; on the first miss every set of
+        ``_FRAME_SETS`` not yet known is evaluated with ``t``, in one call)."""
         t = np.asarray(t, dtype=float)
         key = t.tobytes()
         if key not in self.jets:
-            su, sw = _params_at(self, t)
-            self.jets[key] = _jet(self.F, su, sw)[1:]
+            sets = [t] + [x for x in _FRAME_SETS
+                          if x.tobytes() not in self.jets and x.tobytes() != key]
+            st = [_params_at(self, x) for x in sets]
+            _, n, H = _jet(self.F, np.concatenate([x[0] for x in st]),
+                           np.concatenate([x[1] for x in st]))
+            cuts = np.cumsum([x.size for x in sets])[:-1]
+            for x, nx, Hx in zip(sets, np.split(n, cuts), np.split(H, cuts), strict=True):
+                self.jets[x.tobytes()] = (nx, Hx)
         n, H = self.jets[key]
         return self.sign * n, self.sign * H
 
@@ -323,6 +330,8 @@ def _side_measure_t() -> np.ndarray:
 #: the curve parameters every side's neighbour parameters are asked at: the midpoint (fill
 #: normals, the spoke, the centre), the reference map's samples and the measurement samples
 _PARAM_SETS = (np.array([0.5]), _REFERENCE_T, _side_measure_t())
+#: the curve parameters every side's frames are asked at: the midpoint and the reference samples
+_FRAME_SETS = _PARAM_SETS[:2]
 
 
 def _store_sets(side: _Side, sets: Sequence[np.ndarray], s: np.ndarray, w: np.ndarray) -> None:
