@@ -98,7 +98,7 @@ from ..tolerance import model_size
 from .boolean_sum import assemble, bernstein_blend, sum_values
 from .function_fit import fit_function
 from .measure import lies_on, project_to_surface
-from .spline_space import SplineSpace, derivative_curve, product, spline_from
+from .spline_space import SplineSpace, derivative_curve, evaluate_curves, product, spline_from
 
 __all__ = ["fill", "FillReport"]
 
@@ -1007,31 +1007,10 @@ _QUINTIC = ((1, 1, 1, 0, 0, 0), (0, 0, 0, 1, 1, 1), (0, 0.2, 0.4, 0, 0, 0),
             (0, 0, 0, -0.4, -0.2, 0), (0, 0, 0.05, 0, 0, 0), (0, 0, 0, 0.05, 0, 0))
 
 
-def _value(curves: Sequence[BSplineCurve], t: np.ndarray, n: int = 0) -> np.ndarray:
-    """Points and derivatives up to order ``n`` of several curves: ``(len(curves), n + 1,
-    len(t), dim)``. The non-rational curves of one degree and knot vector are evaluated
-    together, as one vector-valued spline (scipy's compiled de Boor evaluation)."""
-    t = np.asarray(t, dtype=float)
-    out = np.empty((len(curves), n + 1, t.size, curves[0].dim))
-    groups: dict[tuple, list[int]] = {}
-    for i, c in enumerate(curves):
-        if c.is_rational:
-            out[i] = c.derivatives(t, n)
-        else:
-            groups.setdefault((c.degree, c.knots.tobytes()), []).append(i)
-    for idx in groups.values():
-        c = curves[idx[0]]
-        P = np.concatenate([curves[i].poles for i in idx], axis=1)  # (npoles, len(idx) * dim)
-        b = BSpline.construct_fast(c.knots, P, c.degree)
-        V = np.stack([b(t, k) for k in range(n + 1)])  # (n + 1, len(t), len(idx) * dim)
-        out[idx] = V.reshape(n + 1, t.size, len(idx), -1).transpose(2, 0, 1, 3)
-    return out
-
-
 def _hermite_matrix(data: Sequence[BSplineCurve]) -> np.ndarray:
     """``M[k][l] = data_l^(k // 2)(k % 2)``: the corner jets read from the six data of one
     direction (values, first and second cross derivatives at both ends)."""
-    D = _value(data, np.array([0.0, 1.0]), 2)  # (6, 3, 2, dim)
+    D = evaluate_curves(data, np.array([0.0, 1.0]), 2)  # (6, 3, 2, dim)
     return D.reshape(len(data), 6, D.shape[-1]).transpose(1, 0, 2)
 
 
@@ -1052,7 +1031,7 @@ def _quintic_coons(c: list[BSplineCurve], g: list[BSplineCurve]
     iu, iv = (x.ravel() for x in np.meshgrid(np.arange(s.size), np.arange(s.size),
                                              indexing="ij"))
     bs = np.stack([np.asarray(b(s), dtype=float) for b in Q])  # (6, 13)
-    cg = _value(c + g, s)[:, 0]  # (12, 13, dim)
+    cg = evaluate_curves(c + g, s)[:, 0]  # (12, 13, dim)
     ref = sum_values(bs[:, iu], cg[:6, iv], bs[:, iv], cg[6:, iu], M)
     dev = float(np.max(np.linalg.norm(surf.evaluate_grid(s, s).reshape(-1, ref.shape[1]) - ref,
                                       axis=1)))
