@@ -32,7 +32,7 @@ from scipy.interpolate import BSpline
 from .. import tolerance
 from ..errors import ExactnessError, GeometryError, InputError
 from ..nurbs import BSplineCurve, BSplineSurface
-from .spline_space import SplineSpace, product, union
+from .spline_space import SplineSpace, evaluate_curves, product, union
 
 __all__ = [
     "Blend",
@@ -194,34 +194,46 @@ def direction(
         blend_den_index = len(dens)
         dens.append((b0.den, b0.space))
     rational = bool(dens)
-
-    def D(x: np.ndarray, skip: int | None = None) -> np.ndarray:
-        out = np.ones_like(x)
-        for j, (f, _) in enumerate(dens):
-            if j != skip:
-                out = out * f(x)
-        return out
+    own_w = [None if j is None or curves[i] is owners[j] else _weight_function(curves[i])
+             for i, j in enumerate(den_of)]
 
     spaces = []
-    funcs: list[Callable[[np.ndarray], np.ndarray]] = []
     for c, j in zip(curves, den_of, strict=True):
-        others = [s for i, (_, s) in enumerate(dens) if i != j]
-        spaces.append(product(SplineSpace.of_curve(c), *others))
-        if j is None:
-            funcs.append(lambda x, c=c: c.evaluate(x) * D(x)[:, None])
-        else:
-            w = _weight_function(c)
-            funcs.append(
-                lambda x, c=c, w=w, j=j: c.evaluate(x) * (w.evaluate(x)[:, 0] * D(x, j))[:, None]
-            )
+        spaces.append(product(SplineSpace.of_curve(c), *[s for i, (_, s) in enumerate(dens)
+                                                           if i != j]))
     for b in blends:
         j = blend_den_index if b.den is not None else None
-        others = [s for i, (_, s) in enumerate(dens) if i != j]
-        spaces.append(product(b.space, *others))
-        funcs.append(lambda x, b=b, j=j: b.numerator(x) * D(x, j))
+        spaces.append(product(b.space, *[s for i, (_, s) in enumerate(dens) if i != j]))
     if rational:
         spaces.append(product(*[s for _, s in dens]))
-        funcs.append(lambda x: D(x))
+
+    def values(x: np.ndarray) -> np.ndarray:
+        """Every function times its denominator complement at ``x``, as the columns of one
+        right-hand side: the curves' coordinates, then the blends, then the denominator."""
+        fx = [f(x) for f, _ in dens]
+
+        def D(skip: int | None = None) -> np.ndarray:
+            out = np.ones_like(x)
+            for j, v in enumerate(fx):
+                if j != skip:
+                    out = out * v
+            return out
+
+        P = evaluate_curves(curves, x)[:, 0] if curves else np.zeros((0, x.size, 1))
+        cols = []
+        for i, j in enumerate(den_of):
+            if j is None:
+                cols.append(P[i] * D()[:, None])
+            else:
+                w = fx[j] if own_w[i] is None else own_w[i].evaluate(x)[:, 0]
+                cols.append(P[i] * (w * D(j))[:, None])
+        for b in blends:
+            j = blend_den_index if b.den is not None else None
+            cols.append((np.asarray(b.numerator(x), dtype=float) * D(j))[:, None])
+        if rational:
+            cols.append(D()[:, None])
+        return np.concatenate(cols, axis=1)
+
     limit = tolerance.current().max_degree
     extra = 0
     while True:
@@ -233,8 +245,8 @@ def direction(
                 "and blends is too high; use non-rational curves, curves sharing their weights, "
                 "or fewer distinct rational pieces"
             )
-        coefs = space.collocate(funcs)
-        Dc = coefs[-1] if rational else None
+        sol = space.represent(values(space.greville()))
+        Dc = sol[:, -1] if rational else None
         if Dc is None or np.all(Dc > 0):
             break
         extra += 1  # degree elevation makes the coefficients of a positive function positive
@@ -243,8 +255,10 @@ def direction(
                 f"the common denominator of the {what} direction has non-positive B-spline "
                 f"coefficients up to degree {limit}; extreme weights: reparametrise the arcs"
             )
-    nc = len(curves)
-    return Direction(space, np.stack(coefs[:nc]), np.stack(coefs[nc : nc + len(blends)]), Dc)
+    nc, dim = len(curves), (curves[0].dim if curves else 0)
+    C = np.ascontiguousarray(sol[:, : nc * dim].reshape(space.n, nc, dim).transpose(1, 0, 2))
+    B = np.ascontiguousarray(sol[:, nc * dim : nc * dim + len(blends)].T)
+    return Direction(space, C, B, None if Dc is None else np.ascontiguousarray(Dc))
 
 
 def boolean_sum(

@@ -1028,9 +1028,8 @@ def _quintic_coons(c: list[BSplineCurve], g: list[BSplineCurve]
     surf = assemble(Q, c, Q, g, M)
     # the formula on a 13 x 13 grid: blends and data at the 13 parameters, spread on the grid
     s = np.linspace(0.0, 1.0, 13)
-    iu, iv = (x.ravel() for x in np.meshgrid(np.arange(s.size), np.arange(s.size),
-                                             indexing="ij"))
-    bs = np.stack([np.asarray(b(s), dtype=float) for b in Q])  # (6, 13)
+    iu, iv = np.repeat(np.arange(s.size), s.size), np.tile(np.arange(s.size), s.size)
+    bs = BSpline.construct_fast(Q[0].space.knots, np.array(_QUINTIC).T, 5)(s).T  # (6, 13)
     cg = evaluate_curves(c + g, s)[:, 0]  # (12, 13, dim)
     ref = sum_values(bs[:, iu], cg[:6, iv], bs[:, iv], cg[6:, iu], M)
     dev = float(np.max(np.linalg.norm(surf.evaluate_grid(s, s).reshape(-1, ref.shape[1]) - ref,

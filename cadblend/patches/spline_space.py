@@ -369,7 +369,7 @@ def evaluate_curves(curves: Sequence[BSplineCurve], t: np.ndarray, n: int = 0) -
     groups: dict[tuple[int, bytes], list[int]] = {}
     for i, c in enumerate(curves):
         if c.is_rational or c.periodic or not c.knots[c.n - 1] < c.knots[c.n]:
-            out[i] = c.derivatives(t, n)
+            out[i] = c.evaluate(t)[None] if n == 0 else c.derivatives(t, n)
         else:
             groups.setdefault((c.degree, c.knots.tobytes()), []).append(i)
     for idx in groups.values():
