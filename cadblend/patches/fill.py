@@ -98,7 +98,7 @@ from ..tolerance import model_size
 from .boolean_sum import assemble, bernstein_blend, sum_values
 from .function_fit import fit_function
 from .measure import lies_on, project_to_surface
-from .spline_space import SplineSpace, derivative_curve, product, spline_from
+from .spline_space import SplineSpace, derivative_curve, evaluate_curves, product, spline_from
 
 __all__ = ["fill", "FillReport"]
 
@@ -1034,19 +1034,11 @@ _QUINTIC = ((1, 1, 1, 0, 0, 0), (0, 0, 0, 1, 1, 1), (0, 0.2, 0.4, 0, 0, 0),
             (0, 0, 0, -0.4, -0.2, 0), (0, 0, 0.05, 0, 0, 0), (0, 0, 0, 0.05, 0, 0))
 
 
-def _value(c: BSplineCurve, t: np.ndarray) -> np.ndarray:
-    return _jets(c, t)[0]
-
-
 def _hermite_matrix(data: Sequence[BSplineCurve]) -> np.ndarray:
     """``M[k][l] = data_l^(k // 2)(k % 2)``: the corner jets read from the six data of one
     direction (values, first and second cross derivatives at both ends)."""
-    D = np.stack([_jets(c, np.array([0.0, 1.0]), 2) for c in data])  # (6, 3, 2, dim)
-    M = np.empty((6, 6, D.shape[-1]))
-    for k in range(6):
-        for l in range(6):
-            M[k, l] = D[l, k // 2, k % 2]
-    return M
+    D = evaluate_curves(data, np.array([0.0, 1.0]), 2)  # (6, 3, 2, dim)
+    return D.reshape(len(data), 6, D.shape[-1]).transpose(1, 0, 2)
 
 
 def _quintic_coons(c: list[BSplineCurve], g: list[BSplineCurve]
@@ -1063,11 +1055,10 @@ def _quintic_coons(c: list[BSplineCurve], g: list[BSplineCurve]
     surf = assemble(Q, c, Q, g, M)
     # the formula on a 13 x 13 grid: blends and data at the 13 parameters, spread on the grid
     s = np.linspace(0.0, 1.0, 13)
-    iu, iv = (x.ravel() for x in np.meshgrid(np.arange(s.size), np.arange(s.size),
-                                             indexing="ij"))
-    bs = np.stack([np.asarray(b(s), dtype=float) for b in Q])  # (6, 13)
-    ref = sum_values(bs[:, iu], np.stack([_value(x, s) for x in c])[:, iv], bs[:, iv],
-                     np.stack([_value(x, s) for x in g])[:, iu], M)
+    iu, iv = np.repeat(np.arange(s.size), s.size), np.tile(np.arange(s.size), s.size)
+    bs = BSpline.construct_fast(Q[0].space.knots, np.array(_QUINTIC).T, 5)(s).T  # (6, 13)
+    cg = evaluate_curves(c + g, s)[:, 0]  # (12, 13, dim)
+    ref = sum_values(bs[:, iu], cg[:6, iv], bs[:, iv], cg[6:, iu], M)
     dev = float(np.max(np.linalg.norm(surf.evaluate_grid(s, s).reshape(-1, ref.shape[1]) - ref,
                                       axis=1)))
     return surf, mismatch, dev
