@@ -378,25 +378,34 @@ def _reduced_iso_field(F: BSplineSurface, along_u: bool, alpha: float, beta: flo
         c = np.full(a.size, const)
         return (a, c) if along_u else (c, a)
 
-    def deriv(x):
-        u, v = uv(x)
-        return F.evaluate(u, v, dv=1) if along_u else F.evaluate(u, v, du=1)
-
     if not F.is_rational:
-        return spline_from(sp, deriv)
-    W = BSplineSurface(F.degree_u, F.degree_v, F.knots_u, F.knots_v, F.weights[..., None])
+        return spline_from(sp, lambda x: F.evaluate(*uv(x), **{"dv" if along_u else "du": 1}))
+    # the homogeneous surface (w x, w) and its transversal derivative in one evaluation: with
+    # A = w F, A_w = (w F)_w, W_e F_w = A_w - w_w F and W_e^2 F_w = w A_w - w_w A
+    Fh = BSplineSurface(F.degree_u, F.degree_v, F.knots_u, F.knots_v, F.homogeneous)
 
-    def weight(x):
-        return W.evaluate(*uv(x))[:, 0]
+    def jet(x):
+        D = Fh.reference_derivatives(*uv(x), 0, 1) if along_u else \
+            Fh.reference_derivatives(*uv(x), 1, 0).transpose(1, 0, 2, 3)
+        return D[0, 0], D[0, 1]
+
+    def once(x):
+        A, Aw = jet(x)
+        return Aw[:, :-1] - (Aw[:, -1] / A[:, -1])[:, None] * A[:, :-1]
+
+    def twice(x):
+        A, Aw = jet(x)
+        return A[:, -1:] * Aw[:, :-1] - Aw[:, -1:] * A[:, :-1]
 
     probe = np.linspace(0.0, 1.0, 23)[1:-1] + 0.0123
-    ref = deriv(probe) * (weight(probe) ** 2)[:, None]
+    ref = twice(probe)
     scale = max(float(np.max(np.linalg.norm(ref, axis=1))), 1e-300)
-    once = spline_from(sp, lambda x: deriv(x) * weight(x)[:, None])
-    err = np.max(np.linalg.norm(once.evaluate(probe) * weight(probe)[:, None] - ref, axis=1))
+    low = spline_from(sp, once)
+    A = jet(probe)[0]
+    err = np.max(np.linalg.norm(low.evaluate(probe) * A[:, -1:] - ref, axis=1))
     if err <= 1e-11 * scale:
-        return once
-    return spline_from(product(sp, sp), lambda x: deriv(x) * (weight(x) ** 2)[:, None])
+        return low
+    return spline_from(product(sp, sp), twice)
 
 
 def _iso_line(F: BSplineSurface, s: np.ndarray, w: np.ndarray) -> tuple[bool, float, float,
@@ -451,10 +460,12 @@ def _tangent_field(e: BSplineCurve) -> BSplineCurve:
     if not e.is_rational:
         return derivative_curve(e)
     sp = SplineSpace.of_curve(e)
-    w = BSplineCurve(e.degree, e.knots, e.weights[:, None])
+    # w^2 e' = w A' - w' A with A = (w e, w) the homogeneous curve: one polynomial evaluation
+    h = BSplineCurve._trusted(e.degree, e.knots, e.homogeneous)
 
     def f(t):
-        return e.evaluate(t, 1) * (w.evaluate(t)[:, 0] ** 2)[:, None]
+        A, dA = evaluate_curves([h], t, 1)[0]
+        return A[:, -1:] * dA[:, :-1] - dA[:, -1:] * A[:, :-1]
 
     full = product(sp.derivative(), sp)
     # A' w - A w' loses its leading term: degree 2p - 2 on every span (e.g. 2 for conics)
