@@ -887,54 +887,73 @@ def _solve_quad(edges: dict[str, _Edge], twists: dict[tuple[int, int], np.ndarra
     tangent conditions, slopes from the reference twist ``S_uv`` at each corner, corrected
     (least change) so that the in-plane parts of the twist seen from the two edges of a corner
     agree exactly. Returns the normal part of the twist left unmatched at each corner
-    ``(u, v)``."""
+    ``(u, v)``. The small least-squares problems of the eight edge ends, the samples and the
+    four corners are each solved as one stack (pseudo-inverses)."""
     ts = _samples(_SPANS)
     x01 = np.array([0.0, 1.0])
+    tt = np.concatenate([x01, ts])
+    names = list(edges)
     der = {nm: _jets(e.curve, x01, 1)[1] for nm, e in edges.items()}
-    for nm, e in edges.items():
-        Nj = _jets(e.N, x01, 1)
-        Tj = _jets(e.T, x01, 1)
+    Nj = np.stack([_jets(edges[nm].N, tt, 1) for nm in names])  # (4, 2, 2 + m, 3)
+    Tj = np.stack([_jets(edges[nm].T, tt, 1) for nm in names])
+    A = np.stack([Nj[:, 0, :2], Tj[:, 0, :2]], axis=-1)  # (4, 2, 3, 2): [N, T] at the ends
+    tgt = np.stack([[der[_OTHER[nm, end][0]][_OTHER[nm, end][1]] for end in (0, 1)]
+                    for nm in names])  # (4, 2, 3)
+    Ap = np.linalg.pinv(A)  # (4, 2, 2, 3)
+    ab = np.einsum("ekij,ekj->eki", Ap, tgt)
+    res = np.linalg.norm(tgt - np.einsum("ekij,ekj->eki", A, ab), axis=-1)
+    lim = np.maximum(tol, 1e-7 * np.linalg.norm(tgt, axis=-1))
+    for i, nm in enumerate(names):
+        e = edges[nm]
         for end in (0, 1):
-            other, oend = _OTHER[nm, end]
-            tgt = der[other][oend]
-            e.jet[end] = (Nj[0, end], Nj[1, end], Tj[0, end], Tj[1, end])
-            A = np.stack([Nj[0, end], Tj[0, end]], axis=1)
-            ab, *_ = np.linalg.lstsq(A, tgt, rcond=None)
-            res = float(np.linalg.norm(tgt - A @ ab))
-            if res > max(tol, 1e-7 * float(np.linalg.norm(tgt))):
+            if res[i, end] > lim[i, end]:
+                other = _OTHER[nm, end][0]
                 raise CompatibilityError(
                     f"quad {k}: at the corner of its edges {nm} and {other} the tangent of "
-                    f"{other} leaves the tangent plane along {nm} by {res:.3g}; the boundary "
-                    "curves must meet inside the neighbours' tangent planes for a G1 fill"
+                    f"{other} leaves the tangent plane along {nm} by {res[i, end]:.3g}; the "
+                    "boundary curves must meet inside the neighbours' tangent planes for a G1 "
+                    "fill"
                 )
-            e.ab[end] = ab
-        Ns, Ts = _jets(e.N, ts)[0], _jets(e.T, ts)[0]
-        G = np.stack([Ns, Ts], axis=2)  # (m, 3, 2)
-        e.ab_ideal = np.einsum("mij,mj->mi", np.linalg.pinv(G), e.ideal_d)
+            e.jet[end] = (Nj[i, 0, end], Nj[i, 1, end], Tj[i, 0, end], Tj[i, 1, end])
+            e.ab[end] = ab[i, end]
+    G = np.stack([Nj[:, 0, 2:], Tj[:, 0, 2:]], axis=-1)  # (4, m, 3, 2)
+    ab_ideal = np.einsum("emij,emj->emi", np.linalg.pinv(G),
+                         np.stack([edges[nm].ideal_d for nm in names]))
+    for i, nm in enumerate(names):
+        e = edges[nm]
+        e.ab_ideal = ab_ideal[i]
         fit = _jets(_ab_fit(e, ts, slopes=False), x01, 1)[1]
         e.slope[0], e.slope[1] = fit[0].copy(), fit[1].copy()
-    mismatch = {}
-    for (e1, t1), (e2, t2) in _CORNERS:
+    row = {nm: i for i, nm in enumerate(names)}
+    tws = [twists.get(({"c0": 0, "c1": 1}[e1], {"g0": 0, "g1": 1}[e2]))
+           for (e1, _), (e2, _) in _CORNERS]
+    cols, rs = [], []
+    for ((e1, t1), (e2, t2)), tw in zip(_CORNERS, tws, strict=True):
         E1, E2 = edges[e1], edges[e2]
-        tw = twists.get(({"c0": 0, "c1": 1}[e1], {"g0": 0, "g1": 1}[e2]))
-        for E, end in ((E1, t1), (E2, t2)) if tw is not None else ():
-            N, dN, T, dT = E.jet[end]
+        for nm, end in ((e1, t1), (e2, t2)) if tw is not None else ():
+            E = edges[nm]
+            _, dN, _, dT = E.jet[end]
             a, b = E.ab[end]
-            A = np.stack([N, T], axis=1)
-            E.slope[end] = np.linalg.lstsq(A, tw - a * dN - b * dT, rcond=None)[0]
+            E.slope[end] = Ap[row[nm], end] @ (tw - a * dN - b * dT)
         N1, dN1, T1, dT1 = E1.jet[t1]
         N2, dN2, T2, dT2 = E2.jet[t2]
         (a1, b1), (a2, b2) = E1.ab[t1], E2.ab[t2]
-        cols = np.stack([N1, T1, -N2, -T2], axis=1)
-        scale = np.linalg.norm(cols, axis=0)
-        As = cols / scale
-        r = -(a1 * dN1 + b1 * dT1) + (a2 * dN2 + b2 * dT2)
+        cols.append(np.stack([N1, T1, -N2, -T2], axis=1))
+        rs.append(-(a1 * dN1 + b1 * dT1) + (a2 * dN2 + b2 * dT2))
+    cols = np.stack(cols)  # (4, 3, 4)
+    scales = np.linalg.norm(cols, axis=1)  # (4, 4)
+    Ass = cols / scales[:, None, :]
+    # the four columns span the common tangent plane (rank 2): the pseudo-inverse leaves the
+    # normal part of r alone (the twist the carriers' curvatures disagree on)
+    Asp = np.linalg.pinv(Ass, rcond=1e-7)
+    mismatch = {}
+    for c, (((e1, t1), (e2, t2)), tw) in enumerate(zip(_CORNERS, tws, strict=True)):
+        E1, E2 = edges[e1], edges[e2]
+        As, r, scale = Ass[c], rs[c], scales[c]
 
-        def solve(s1, s2, As=As, r=r, scale=scale):
+        def solve(s1, s2, As=As, Ap=Asp[c], r=r, scale=scale):
             y0 = np.concatenate([s1, s2]) * scale
-            # the four columns span the common tangent plane (rank 2): the pseudo-inverse
-            # leaves the normal part of r alone (the twist the carriers' curvatures disagree on)
-            y = y0 + np.linalg.pinv(As, rcond=1e-7) @ (r - As @ y0)
+            y = y0 + Ap @ (r - As @ y0)
             return y / scale, float(np.linalg.norm(r - As @ y))
 
         xx, mis = solve(E1.slope[t1], E2.slope[t2])
