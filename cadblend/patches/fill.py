@@ -700,21 +700,35 @@ def _ideal(ref: _Reference, x: Callable, edge: str, t: np.ndarray
 # ------------------------------------------------------------------------------------------------
 
 
-_SOLVERS: dict[bytes, tuple[np.ndarray, ...]] = {}
+_SOLVERS: dict[tuple, tuple[np.ndarray, ...]] = {}
 
 
-def _constrained_solver(Ceq: np.ndarray, B: np.ndarray, dim: int) -> tuple[np.ndarray, ...]:
+def _constrained_solver(p: int, spans: int, t: np.ndarray, weight: np.ndarray | None, dim: int,
+                        kinds: tuple[tuple, ...]) -> tuple[np.ndarray, ...]:
     """The factors of one constrained least-squares fit, kept for the next fit with the same
     constraint rows and design matrix (the fits of every quad share them): the pseudo-inverse
     of the constraints, a basis ``Z`` of their null space, the pseudo-inverse of ``Bk Z`` and
-    the design matrix ``Bk`` for ``dim`` components."""
-    key = b"".join((np.int64(dim).tobytes(), np.int64(Ceq.shape[1]).tobytes(), Ceq.tobytes(),
-                    B.tobytes()))
+    the (weighted) design matrix ``Bk`` for ``dim`` components. ``kinds`` names the constraint
+    rows: ``(t, order)`` for all components, ``(t, order, vector bytes)`` for one projection;
+    the rows depend on nothing else, so they are built only when the factors are new."""
+    key = (p, spans, dim, kinds, t.tobytes(), None if weight is None else weight.tobytes())
     hit = _SOLVERS.get(key)
     if hit is None:
+        B = _basis_values(p, spans, t)
+        if weight is not None:
+            B = B * weight[:, None]
+        eye = np.eye(dim)
+        rows = []
+        for kind in kinds:
+            b = _basis_row(p, spans, kind[0], kind[1])
+            if len(kind) == 2:
+                rows.append(np.kron(b[None, :], eye))
+            else:
+                rows.append(np.outer(b, np.frombuffer(kind[2])).reshape(1, -1))
+        Ceq = np.concatenate(rows)
         _, sv, Vt = np.linalg.svd(Ceq)
         Z = Vt[int(np.sum(sv > 1e-12 * sv[0])):].T
-        Bk = np.kron(B, np.eye(dim))
+        Bk = np.kron(B, eye)
         hit = (np.linalg.pinv(Ceq), Z, np.linalg.pinv(Bk @ Z), Bk)
         if len(_SOLVERS) > 256:
             _SOLVERS.clear()
@@ -724,38 +738,37 @@ def _constrained_solver(Ceq: np.ndarray, B: np.ndarray, dim: int) -> tuple[np.nd
 
 def _fit_constrained(p: int, spans: int, t: np.ndarray, Y: np.ndarray,
                      constraints: list[tuple[float, int, np.ndarray | None, Any]],
-                     weight: np.ndarray | None = None) -> BSplineCurve:
+                     weight: np.ndarray | None = None) -> BSplineCurve | list[BSplineCurve]:
     """The spline of degree ``p`` on ``spans`` uniform spans (maximal smoothness) closest in
     (``weight``-ed) least squares to the samples ``Y`` at ``t``, subject to exact linear end
     conditions.
 
     ``constraints``: ``(t, order, vector, value)``: ``c^(order)(t) = value`` (a vector of the
     dimension of ``Y``) when ``vector`` is None, else ``vector . c^(order)(t) = value``.
+    ``Y`` of shape ``(r, m, dim)`` fits ``r`` splines with the same constraint rows at once
+    (each value then has a leading axis of ``r``) and returns their list.
     """
-    dim = Y.shape[1]
-    knots, basis = _basis(p, spans)
+    batch = Y.ndim == 3
+    r, dim = (Y.shape[0] if batch else 1), Y.shape[-1]
+    knots = _basis(p, spans)[0]
     n = knots.size - p - 1
-    B = _basis_values(p, spans, t)
-    if weight is not None:
-        B, Y = B * weight[:, None], Y * weight[:, None]
-    rows, vals = [], []
+    kinds, vals = [], []
     for tc, k, vec, val in constraints:
-        b = _basis_row(p, spans, float(tc), k)
-        if vec is None:
-            for j in range(dim):
-                row = np.zeros((n, dim))
-                row[:, j] = b
-                rows.append(row.ravel())
-                vals.append(float(np.atleast_1d(val)[j]))
-        else:
-            rows.append(np.outer(b, vec).ravel())
-            vals.append(float(val))
-    Ceq, deq = np.array(rows), np.array(vals)
-    Cp, Z, BZp, Bk = _constrained_solver(Ceq, B, dim)
+        kinds.append((float(tc), k) if vec is None
+                     else (float(tc), k, np.asarray(vec, dtype=float).tobytes()))
+        vals.append(np.asarray(val, dtype=float).reshape(r, -1))
+    Cp, Z, BZp, Bk = _constrained_solver(p, spans, t, weight, dim, tuple(kinds))
+    deq = np.concatenate(vals, axis=1)  # (r, rows)
+    if weight is not None:
+        Y = Y * weight[:, None]
+    Yf = Y.reshape(r, -1).T if batch else Y.ravel()
+    deq = deq.T if batch else deq[0]
     x_p = Cp @ deq
     if Z.shape[1]:
-        x_p = x_p + Z @ (BZp @ (Y.ravel() - Bk @ x_p))
-    return BSplineCurve._trusted(p, knots.copy(), x_p.reshape(n, dim))
+        x_p = x_p + Z @ (BZp @ (Yf - Bk @ x_p))
+    if not batch:
+        return BSplineCurve._trusted(p, knots.copy(), x_p.reshape(n, dim))
+    return [BSplineCurve._trusted(p, knots.copy(), x) for x in x_p.T.reshape(r, n, dim)]
 
 
 _BASIS_VALUES: dict[tuple[int, int, bytes], np.ndarray] = {}
