@@ -170,11 +170,16 @@ def _unit(x: np.ndarray) -> np.ndarray:
     return x / np.where(n > 1e-300, n, 1.0)
 
 
-def _jets(c: BSplineCurve, t: np.ndarray, n: int = 0) -> np.ndarray:
-    """Points and derivatives up to order ``n`` of a curve: ``(n + 1, len(t), dim)``. The many
-    small evaluations of this module's own (non-rational) splines go through scipy's compiled
-    B-spline evaluator."""
+def _jets(c: BSplineCurve | list[BSplineCurve], t: np.ndarray, n: int = 0) -> np.ndarray:
+    """Points and derivatives up to order ``n`` of a curve: ``(n + 1, len(t), dim)``, or of a
+    list of non-rational curves of one degree and knot vector: ``(n + 1, len(t), r, dim)``. The
+    many small evaluations of this module's own (non-rational) splines go through scipy's
+    compiled B-spline evaluator."""
     t = np.asarray(t, dtype=float)
+    if isinstance(c, list):
+        poles = np.concatenate([ci.poles for ci in c], axis=1)
+        b = BSpline.construct_fast(c[0].knots, poles, c[0].degree)
+        return np.stack([b(t, k) for k in range(n + 1)]).reshape(n + 1, t.size, len(c), -1)
     if c.is_rational:
         return c.derivatives(t, n)
     b = BSpline.construct_fast(c.knots, c.poles, c.degree)
@@ -746,9 +751,21 @@ def _fit_constrained(p: int, spans: int, t: np.ndarray, Y: np.ndarray,
     ``constraints``: ``(t, order, vector, value)``: ``c^(order)(t) = value`` (a vector of the
     dimension of ``Y``) when ``vector`` is None, else ``vector . c^(order)(t) = value``.
     ``Y`` of shape ``(r, m, dim)`` fits ``r`` splines with the same constraint rows at once
-    (each value then has a leading axis of ``r``) and returns their list.
+    (each value then has a leading axis of ``r``) and returns their list; ``weight`` may then
+    be a list of one weight (or None) per fit.
     """
     batch = Y.ndim == 3
+    if batch and isinstance(weight, list):
+        groups: dict[bytes | None, list[int]] = {}
+        for i, w in enumerate(weight):
+            groups.setdefault(None if w is None else w.tobytes(), []).append(i)
+        out: list[Any] = [None] * Y.shape[0]
+        for idx in groups.values():
+            sub = [(tc, k, vec, np.asarray(val)[idx]) for tc, k, vec, val in constraints]
+            for i, c in zip(idx, _fit_constrained(p, spans, t, Y[idx], sub, weight[idx[0]]),
+                            strict=True):
+                out[i] = c
+        return out
     r, dim = (Y.shape[0] if batch else 1), Y.shape[-1]
     knots = _basis(p, spans)[0]
     n = knots.size - p - 1
@@ -858,6 +875,7 @@ class _Edge:
     ab: dict[int, np.ndarray] = dataclasses.field(default_factory=dict)
     slope: dict[int, np.ndarray] = dataclasses.field(default_factory=dict)
     jet: dict[int, tuple[np.ndarray, ...]] = dataclasses.field(default_factory=dict)
+    ab_curve: BSplineCurve | None = None  # the fitted a, b (set with the final slopes)
 
 
 #: (edge, end) -> (the other edge at that corner, its end): the cross derivative of an edge at a
@@ -869,11 +887,15 @@ _CORNERS = ((("c0", 0), ("g0", 0)), (("c1", 0), ("g0", 1)), (("c0", 1), ("g1", 0
             (("c1", 1), ("g1", 1)))
 
 
-def _ab_fit(e: _Edge, ts: np.ndarray, slopes: bool) -> BSplineCurve:
-    cons = [(0.0, 0, None, e.ab[0]), (1.0, 0, None, e.ab[1])]
+def _ab_fit(es: list[_Edge], ts: np.ndarray, slopes: bool) -> list[BSplineCurve]:
+    """The cubics ``a, b`` of several edges closest to their ideal ones, with the edges' end
+    values (and, with ``slopes``, end slopes)."""
+    ends = [(0.0, 0, "ab", 0), (1.0, 0, "ab", 1)]
     if slopes:
-        cons += [(0.0, 1, None, e.slope[0]), (1.0, 1, None, e.slope[1])]
-    return _fit_constrained(3, _SPANS, ts, e.ab_ideal, cons, e.weight)
+        ends += [(0.0, 1, "slope", 0), (1.0, 1, "slope", 1)]
+    cons = [(tc, o, None, np.stack([getattr(e, f)[end] for e in es])) for tc, o, f, end in ends]
+    return _fit_constrained(3, _SPANS, ts, np.stack([e.ab_ideal for e in es]), cons,
+                            [e.weight for e in es])
 
 
 def _ideal_twists(ref: _Reference, x: Callable) -> dict[tuple[int, int], np.ndarray]:
@@ -933,10 +955,10 @@ def _solve_quad(edges: dict[str, _Edge], twists: dict[tuple[int, int], np.ndarra
     ab_ideal = np.einsum("emij,emj->emi", np.linalg.pinv(G),
                          np.stack([edges[nm].ideal_d for nm in names]))
     for i, nm in enumerate(names):
-        e = edges[nm]
-        e.ab_ideal = ab_ideal[i]
-        fit = _jets(_ab_fit(e, ts, slopes=False), x01, 1)[1]
-        e.slope[0], e.slope[1] = fit[0].copy(), fit[1].copy()
+        edges[nm].ab_ideal = ab_ideal[i]
+    fit = _jets(_ab_fit([edges[nm] for nm in names], ts, slopes=False), x01, 1)[1]
+    for i, nm in enumerate(names):
+        edges[nm].slope[0], edges[nm].slope[1] = fit[0, i].copy(), fit[1, i].copy()
     row = {nm: i for i, nm in enumerate(names)}
     tws = [twists.get(({"c0": 0, "c1": 1}[e1], {"g0": 0, "g1": 1}[e2]))
            for (e1, _), (e2, _) in _CORNERS]
@@ -979,13 +1001,15 @@ def _solve_quad(edges: dict[str, _Edge], twists: dict[tuple[int, int], np.ndarra
             xx, mis = solve(E1.ab[1] - E1.ab[0], E2.ab[1] - E2.ab[0])
         E1.slope[t1], E2.slope[t2] = xx[:2], xx[2:]
         mismatch[{"c0": 0, "c1": 1}[e1], {"g0": 0, "g1": 1}[e2]] = mis
+    for nm, ab_curve in zip(names, _ab_fit([edges[nm] for nm in names], ts, slopes=True),
+                            strict=True):
+        edges[nm].ab_curve = ab_curve
     return mismatch
 
 
 def _cross_field(e: _Edge, k: int) -> BSplineCurve:
     """``d = a N + b T`` with the fitted cubic splines ``a, b`` of the edge, as an exact spline."""
-    ts = _samples(_SPANS)
-    ab = _ab_fit(e, ts, slopes=True)
+    ab = e.ab_curve if e.ab_curve is not None else _ab_fit([e], _samples(_SPANS), True)[0]
     av = _jets(ab, np.linspace(0.0, 1.0, 201)[1:-1])[0, :, 0] * e.sign
     if np.min(av) <= 0.0:
         raise GeometryError(
@@ -1011,26 +1035,22 @@ def _second_fields(edges: dict[str, _Edge], d: dict[str, BSplineCurve]
     derivative, one ``S_uuvv`` shared by both edges of a corner)."""
     ts = _samples(_SPANS)
     x01 = np.array([0.0, 1.0])
+    names = list(edges)
     jets = {nm: _jets(e.curve, x01, 2) for nm, e in edges.items()}
     djets = {nm: _jets(d[nm], x01, 2) for nm in edges}
-    cons = {}
-    for nm in edges:
-        cons[nm] = []
-        for end in (0, 1):
-            other, oend = _OTHER[nm, end]
-            cons[nm] += [(float(end), 0, None, jets[other][2, oend]),
-                         (float(end), 1, None, djets[other][2, oend])]
-    first = {nm: _fit_constrained(5, _SPANS, ts, e.ideal_dd, cons[nm], e.weight)
-             for nm, e in edges.items()}
-    second = {nm: _jets(first[nm], x01, 2)[2] for nm in edges}
-    out = {}
-    for nm, e in edges.items():
-        extra = []
-        for end in (0, 1):
-            other, oend = _OTHER[nm, end]
-            extra.append((float(end), 2, None, 0.5 * (second[nm][end] + second[other][oend])))
-        out[nm] = _fit_constrained(5, _SPANS, ts, e.ideal_dd, cons[nm] + extra, e.weight)
-    return out
+    Y = np.stack([edges[nm].ideal_dd for nm in names])
+    weights = [edges[nm].weight for nm in names]
+    # c(end) = the other edge's S_uu/S_vv (i = 0), c'(end) = its cross field's (i = 1)
+    cons = [(float(end), i, None, np.stack([(jets, djets)[i][o][2, oe] for o, oe in
+                                            (_OTHER[nm, end] for nm in names)]))
+            for end in (0, 1) for i in (0, 1)]
+    first = _fit_constrained(5, _SPANS, ts, Y, cons, weights)
+    second = dict(zip(names, np.moveaxis(_jets(first, x01, 2)[2], 1, 0), strict=True))
+    extra = [(float(end), 2, None, np.stack(
+        [0.5 * (second[nm][end] + second[_OTHER[nm, end][0]][_OTHER[nm, end][1]])
+         for nm in names])) for end in (0, 1)]
+    return dict(zip(names, _fit_constrained(5, _SPANS, ts, Y, cons + extra, weights),
+                    strict=True))
 
 
 #: the quintic Hermite basis in Bernstein form, in the order [value at 0, value at 1, first
