@@ -876,6 +876,7 @@ class _Edge:
     slope: dict[int, np.ndarray] = dataclasses.field(default_factory=dict)
     jet: dict[int, tuple[np.ndarray, ...]] = dataclasses.field(default_factory=dict)
     ab_curve: BSplineCurve | None = None  # the fitted a, b (set with the final slopes)
+    a_min: float = 0.0  # the least sign * a along the edge (> 0: the quad does not fold there)
 
 
 #: (edge, end) -> (the other edge at that corner, its end): the cross derivative of an edge at a
@@ -1001,30 +1002,38 @@ def _solve_quad(edges: dict[str, _Edge], twists: dict[tuple[int, int], np.ndarra
             xx, mis = solve(E1.ab[1] - E1.ab[0], E2.ab[1] - E2.ab[0])
         E1.slope[t1], E2.slope[t2] = xx[:2], xx[2:]
         mismatch[{"c0": 0, "c1": 1}[e1], {"g0": 0, "g1": 1}[e2]] = mis
-    for nm, ab_curve in zip(names, _ab_fit([edges[nm] for nm in names], ts, slopes=True),
-                            strict=True):
-        edges[nm].ab_curve = ab_curve
+    fits = _ab_fit([edges[nm] for nm in names], ts, slopes=True)
+    a = _jets(fits, _FOLD_T)[0, :, :, 0]  # (samples, 4): a along each edge
+    for i, nm in enumerate(names):
+        edges[nm].ab_curve = fits[i]
+        edges[nm].a_min = float(np.min(a[:, i] * edges[nm].sign))
     return mismatch
+
+
+_FOLD_T = np.linspace(0.0, 1.0, 201)[1:-1]  # where a must keep its sign (the quad not fold)
 
 
 def _cross_field(e: _Edge, k: int) -> BSplineCurve:
     """``d = a N + b T`` with the fitted cubic splines ``a, b`` of the edge, as an exact spline."""
-    ab = e.ab_curve if e.ab_curve is not None else _ab_fit([e], _samples(_SPANS), True)[0]
-    av = _jets(ab, np.linspace(0.0, 1.0, 201)[1:-1])[0, :, 0] * e.sign
-    if np.min(av) <= 0.0:
+    if e.ab_curve is None:
+        e.ab_curve = _ab_fit([e], _samples(_SPANS), True)[0]
+        e.a_min = float(np.min(_jets(e.ab_curve, _FOLD_T)[0, :, 0] * e.sign))
+    ab = e.ab_curve
+    if e.a_min <= 0.0:
         raise GeometryError(
             f"quad {k}: along its edge {e.name} the transversal part of the cross-boundary "
             "tangent changes sign: the quad would fold; the hole is too far from convex for a "
             "split at one centre"
         )
-    A = BSplineCurve._trusted(ab.degree, ab.knots, ab.poles[:, :1].copy())
-    B = BSplineCurve._trusted(ab.degree, ab.knots, ab.poles[:, 1:].copy())
-    sa = SplineSpace.of_curve(A)
+    sa = SplineSpace.of_curve(ab)
     N, T = e.N, e.T
-    return spline_from(
-        [product(sa, SplineSpace.of_curve(N)), product(sa, SplineSpace.of_curve(T))],
-        lambda x: _jets(A, x)[0] * _jets(N, x)[0] + _jets(B, x)[0] * _jets(T, x)[0],
-    )
+
+    def d(x):
+        a_b = _jets(ab, x)[0]
+        return a_b[:, :1] * _jets(N, x)[0] + a_b[:, 1:] * _jets(T, x)[0]
+
+    return spline_from([product(sa, SplineSpace.of_curve(N)), product(sa, SplineSpace.of_curve(T))],
+                       d)
 
 
 def _second_fields(edges: dict[str, _Edge], d: dict[str, BSplineCurve]
