@@ -932,10 +932,12 @@ def _solve_quad(edges: dict[str, _Edge], twists: dict[tuple[int, int], np.ndarra
     der = {nm: _jets(e.curve, x01, 1)[1] for nm, e in edges.items()}
     Nj = np.stack([_jets(edges[nm].N, tt, 1) for nm in names])  # (4, 2, 2 + m, 3)
     Tj = np.stack([_jets(edges[nm].T, tt, 1) for nm in names])
-    A = np.stack([Nj[:, 0, :2], Tj[:, 0, :2]], axis=-1)  # (4, 2, 3, 2): [N, T] at the ends
+    G = np.stack([Nj[:, 0], Tj[:, 0]], axis=-1)  # (4, 2 + m, 3, 2): [N, T] at ends, samples
+    Gt = np.swapaxes(G, -1, -2)
+    Gp = np.linalg.solve(Gt @ G, Gt)  # their pseudo-inverses (N, T independent: normal eqs.)
+    A, Ap = G[:, :2], Gp[:, :2]
     tgt = np.stack([[der[_OTHER[nm, end][0]][_OTHER[nm, end][1]] for end in (0, 1)]
                     for nm in names])  # (4, 2, 3)
-    Ap = np.linalg.pinv(A)  # (4, 2, 2, 3)
     ab = np.einsum("ekij,ekj->eki", Ap, tgt)
     res = np.linalg.norm(tgt - np.einsum("ekij,ekj->eki", A, ab), axis=-1)
     lim = np.maximum(tol, 1e-7 * np.linalg.norm(tgt, axis=-1))
@@ -952,8 +954,7 @@ def _solve_quad(edges: dict[str, _Edge], twists: dict[tuple[int, int], np.ndarra
                 )
             e.jet[end] = (Nj[i, 0, end], Nj[i, 1, end], Tj[i, 0, end], Tj[i, 1, end])
             e.ab[end] = ab[i, end]
-    G = np.stack([Nj[:, 0, 2:], Tj[:, 0, 2:]], axis=-1)  # (4, m, 3, 2)
-    ab_ideal = np.einsum("emij,emj->emi", np.linalg.pinv(G),
+    ab_ideal = np.einsum("emij,emj->emi", Gp[:, 2:],
                          np.stack([edges[nm].ideal_d for nm in names]))
     for i, nm in enumerate(names):
         edges[nm].ab_ideal = ab_ideal[i]
