@@ -934,7 +934,10 @@ def _solve_quad(edges: dict[str, _Edge], twists: dict[tuple[int, int], np.ndarra
     Tj = np.stack([_jets(edges[nm].T, tt, 1) for nm in names])
     G = np.stack([Nj[:, 0], Tj[:, 0]], axis=-1)  # (4, 2 + m, 3, 2): [N, T] at ends, samples
     Gt = np.swapaxes(G, -1, -2)
-    Gp = np.linalg.solve(Gt @ G, Gt)  # their pseudo-inverses (N, T independent: normal eqs.)
+    try:  # their pseudo-inverses (N, T independent: normal equations)
+        Gp = np.linalg.solve(Gt @ G, Gt)
+    except np.linalg.LinAlgError:  # a carrier along its tangent somewhere: least norm
+        Gp = np.linalg.pinv(G)
     A, Ap = G[:, :2], Gp[:, :2]
     tgt = np.stack([[der[_OTHER[nm, end][0]][_OTHER[nm, end][1]] for end in (0, 1)]
                     for nm in names])  # (4, 2, 3)
