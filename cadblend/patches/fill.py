@@ -170,11 +170,16 @@ def _unit(x: np.ndarray) -> np.ndarray:
     return x / np.where(n > 1e-300, n, 1.0)
 
 
-def _jets(c: BSplineCurve, t: np.ndarray, n: int = 0) -> np.ndarray:
-    """Points and derivatives up to order ``n`` of a curve: ``(n + 1, len(t), dim)``. The many
-    small evaluations of this module's own (non-rational) splines go through scipy's compiled
-    B-spline evaluator."""
+def _jets(c: BSplineCurve | list[BSplineCurve], t: np.ndarray, n: int = 0) -> np.ndarray:
+    """Points and derivatives up to order ``n`` of a curve: ``(n + 1, len(t), dim)``, or of a
+    list of non-rational curves of one degree and knot vector: ``(n + 1, len(t), r, dim)``. The
+    many small evaluations of this module's own (non-rational) splines go through scipy's
+    compiled B-spline evaluator."""
     t = np.asarray(t, dtype=float)
+    if isinstance(c, list):
+        poles = np.concatenate([ci.poles for ci in c], axis=1)
+        b = BSpline.construct_fast(c[0].knots, poles, c[0].degree)
+        return np.stack([b(t, k) for k in range(n + 1)]).reshape(n + 1, t.size, len(c), -1)
     if c.is_rational:
         return c.derivatives(t, n)
     b = BSpline.construct_fast(c.knots, c.poles, c.degree)
@@ -754,21 +759,35 @@ def _ideals(ref: _Reference, t: np.ndarray) -> tuple[list[dict[str, tuple[np.nda
 # ------------------------------------------------------------------------------------------------
 
 
-_SOLVERS: dict[bytes, tuple[np.ndarray, ...]] = {}
+_SOLVERS: dict[tuple, tuple[np.ndarray, ...]] = {}
 
 
-def _constrained_solver(Ceq: np.ndarray, B: np.ndarray, dim: int) -> tuple[np.ndarray, ...]:
+def _constrained_solver(p: int, spans: int, t: np.ndarray, weight: np.ndarray | None, dim: int,
+                        kinds: tuple[tuple, ...]) -> tuple[np.ndarray, ...]:
     """The factors of one constrained least-squares fit, kept for the next fit with the same
     constraint rows and design matrix (the fits of every quad share them): the pseudo-inverse
     of the constraints, a basis ``Z`` of their null space, the pseudo-inverse of ``Bk Z`` and
-    the design matrix ``Bk`` for ``dim`` components."""
-    key = b"".join((np.int64(dim).tobytes(), np.int64(Ceq.shape[1]).tobytes(), Ceq.tobytes(),
-                    B.tobytes()))
+    the (weighted) design matrix ``Bk`` for ``dim`` components. ``kinds`` names the constraint
+    rows: ``(t, order)`` for all components, ``(t, order, vector bytes)`` for one projection;
+    the rows depend on nothing else, so they are built only when the factors are new."""
+    key = (p, spans, dim, kinds, t.tobytes(), None if weight is None else weight.tobytes())
     hit = _SOLVERS.get(key)
     if hit is None:
+        B = _basis_values(p, spans, t)
+        if weight is not None:
+            B = B * weight[:, None]
+        eye = np.eye(dim)
+        rows = []
+        for kind in kinds:
+            b = _basis_row(p, spans, kind[0], kind[1])
+            if len(kind) == 2:
+                rows.append(np.kron(b[None, :], eye))
+            else:
+                rows.append(np.outer(b, np.frombuffer(kind[2])).reshape(1, -1))
+        Ceq = np.concatenate(rows)
         _, sv, Vt = np.linalg.svd(Ceq)
         Z = Vt[int(np.sum(sv > 1e-12 * sv[0])):].T
-        Bk = np.kron(B, np.eye(dim))
+        Bk = np.kron(B, eye)
         hit = (np.linalg.pinv(Ceq), Z, np.linalg.pinv(Bk @ Z), Bk)
         if len(_SOLVERS) > 256:
             _SOLVERS.clear()
@@ -778,38 +797,49 @@ def _constrained_solver(Ceq: np.ndarray, B: np.ndarray, dim: int) -> tuple[np.nd
 
 def _fit_constrained(p: int, spans: int, t: np.ndarray, Y: np.ndarray,
                      constraints: list[tuple[float, int, np.ndarray | None, Any]],
-                     weight: np.ndarray | None = None) -> BSplineCurve:
+                     weight: np.ndarray | None = None) -> BSplineCurve | list[BSplineCurve]:
     """The spline of degree ``p`` on ``spans`` uniform spans (maximal smoothness) closest in
     (``weight``-ed) least squares to the samples ``Y`` at ``t``, subject to exact linear end
     conditions.
 
     ``constraints``: ``(t, order, vector, value)``: ``c^(order)(t) = value`` (a vector of the
     dimension of ``Y``) when ``vector`` is None, else ``vector . c^(order)(t) = value``.
+    ``Y`` of shape ``(r, m, dim)`` fits ``r`` splines with the same constraint rows at once
+    (each value then has a leading axis of ``r``) and returns their list; ``weight`` may then
+    be a list of one weight (or None) per fit.
     """
-    dim = Y.shape[1]
-    knots, basis = _basis(p, spans)
+    batch = Y.ndim == 3
+    if batch and isinstance(weight, list):
+        groups: dict[bytes | None, list[int]] = {}
+        for i, w in enumerate(weight):
+            groups.setdefault(None if w is None else w.tobytes(), []).append(i)
+        out: list[Any] = [None] * Y.shape[0]
+        for idx in groups.values():
+            sub = [(tc, k, vec, np.asarray(val)[idx]) for tc, k, vec, val in constraints]
+            for i, c in zip(idx, _fit_constrained(p, spans, t, Y[idx], sub, weight[idx[0]]),
+                            strict=True):
+                out[i] = c
+        return out
+    r, dim = (Y.shape[0] if batch else 1), Y.shape[-1]
+    knots = _basis(p, spans)[0]
     n = knots.size - p - 1
-    B = _basis_values(p, spans, t)
-    if weight is not None:
-        B, Y = B * weight[:, None], Y * weight[:, None]
-    rows, vals = [], []
+    kinds, vals = [], []
     for tc, k, vec, val in constraints:
-        b = _basis_row(p, spans, float(tc), k)
-        if vec is None:
-            for j in range(dim):
-                row = np.zeros((n, dim))
-                row[:, j] = b
-                rows.append(row.ravel())
-                vals.append(float(np.atleast_1d(val)[j]))
-        else:
-            rows.append(np.outer(b, vec).ravel())
-            vals.append(float(val))
-    Ceq, deq = np.array(rows), np.array(vals)
-    Cp, Z, BZp, Bk = _constrained_solver(Ceq, B, dim)
+        kinds.append((float(tc), k) if vec is None
+                     else (float(tc), k, np.asarray(vec, dtype=float).tobytes()))
+        vals.append(np.asarray(val, dtype=float).reshape(r, -1))
+    Cp, Z, BZp, Bk = _constrained_solver(p, spans, t, weight, dim, tuple(kinds))
+    deq = np.concatenate(vals, axis=1)  # (r, rows)
+    if weight is not None:
+        Y = Y * weight[:, None]
+    Yf = Y.reshape(r, -1).T if batch else Y.ravel()
+    deq = deq.T if batch else deq[0]
     x_p = Cp @ deq
     if Z.shape[1]:
-        x_p = x_p + Z @ (BZp @ (Y.ravel() - Bk @ x_p))
-    return BSplineCurve._trusted(p, knots.copy(), x_p.reshape(n, dim))
+        x_p = x_p + Z @ (BZp @ (Yf - Bk @ x_p))
+    if not batch:
+        return BSplineCurve._trusted(p, knots.copy(), x_p.reshape(n, dim))
+    return [BSplineCurve._trusted(p, knots.copy(), x) for x in x_p.T.reshape(r, n, dim)]
 
 
 _BASIS_VALUES: dict[tuple[int, int, bytes], np.ndarray] = {}
@@ -901,6 +931,8 @@ class _Edge:
     ab: dict[int, np.ndarray] = dataclasses.field(default_factory=dict)
     slope: dict[int, np.ndarray] = dataclasses.field(default_factory=dict)
     jet: dict[int, tuple[np.ndarray, ...]] = dataclasses.field(default_factory=dict)
+    ab_curve: BSplineCurve | None = None  # the fitted a, b (set with the final slopes)
+    a_min: float = 0.0  # the least sign * a along the edge (> 0: the quad does not fold there)
 
 
 #: (edge, end) -> (the other edge at that corner, its end): the cross derivative of an edge at a
@@ -912,11 +944,15 @@ _CORNERS = ((("c0", 0), ("g0", 0)), (("c1", 0), ("g0", 1)), (("c0", 1), ("g1", 0
             (("c1", 1), ("g1", 1)))
 
 
-def _ab_fit(e: _Edge, ts: np.ndarray, slopes: bool) -> BSplineCurve:
-    cons = [(0.0, 0, None, e.ab[0]), (1.0, 0, None, e.ab[1])]
+def _ab_fit(es: list[_Edge], ts: np.ndarray, slopes: bool) -> list[BSplineCurve]:
+    """The cubics ``a, b`` of several edges closest to their ideal ones, with the edges' end
+    values (and, with ``slopes``, end slopes)."""
+    ends = [(0.0, 0, "ab", 0), (1.0, 0, "ab", 1)]
     if slopes:
-        cons += [(0.0, 1, None, e.slope[0]), (1.0, 1, None, e.slope[1])]
-    return _fit_constrained(3, _SPANS, ts, e.ab_ideal, cons, e.weight)
+        ends += [(0.0, 1, "slope", 0), (1.0, 1, "slope", 1)]
+    cons = [(tc, o, None, np.stack([getattr(e, f)[end] for e in es])) for tc, o, f, end in ends]
+    return _fit_constrained(3, _SPANS, ts, np.stack([e.ab_ideal for e in es]), cons,
+                            [e.weight for e in es])
 
 
 def _solve_quad(edges: dict[str, _Edge], twists: dict[tuple[int, int], np.ndarray], k: int,
@@ -925,54 +961,77 @@ def _solve_quad(edges: dict[str, _Edge], twists: dict[tuple[int, int], np.ndarra
     tangent conditions, slopes from the reference twist ``S_uv`` at each corner, corrected
     (least change) so that the in-plane parts of the twist seen from the two edges of a corner
     agree exactly. Returns the normal part of the twist left unmatched at each corner
-    ``(u, v)``."""
+    ``(u, v)``. The small least-squares problems of the eight edge ends, the samples and the
+    four corners are each solved as one stack (pseudo-inverses)."""
     ts = _samples(_SPANS)
     x01 = np.array([0.0, 1.0])
+    tt = np.concatenate([x01, ts])
+    names = list(edges)
     der = {nm: _jets(e.curve, x01, 1)[1] for nm, e in edges.items()}
-    for nm, e in edges.items():
-        Nj = _jets(e.N, x01, 1)
-        Tj = _jets(e.T, x01, 1)
+    Nj = np.stack([_jets(edges[nm].N, tt, 1) for nm in names])  # (4, 2, 2 + m, 3)
+    Tj = np.stack([_jets(edges[nm].T, tt, 1) for nm in names])
+    G = np.stack([Nj[:, 0], Tj[:, 0]], axis=-1)  # (4, 2 + m, 3, 2): [N, T] at ends, samples
+    Gt = np.swapaxes(G, -1, -2)
+    try:  # their pseudo-inverses (N, T independent: normal equations)
+        Gp = np.linalg.solve(Gt @ G, Gt)
+    except np.linalg.LinAlgError:  # a carrier along its tangent somewhere: least norm
+        Gp = np.linalg.pinv(G)
+    A, Ap = G[:, :2], Gp[:, :2]
+    tgt = np.stack([[der[_OTHER[nm, end][0]][_OTHER[nm, end][1]] for end in (0, 1)]
+                    for nm in names])  # (4, 2, 3)
+    ab = np.einsum("ekij,ekj->eki", Ap, tgt)
+    res = np.linalg.norm(tgt - np.einsum("ekij,ekj->eki", A, ab), axis=-1)
+    lim = np.maximum(tol, 1e-7 * np.linalg.norm(tgt, axis=-1))
+    for i, nm in enumerate(names):
+        e = edges[nm]
         for end in (0, 1):
-            other, oend = _OTHER[nm, end]
-            tgt = der[other][oend]
-            e.jet[end] = (Nj[0, end], Nj[1, end], Tj[0, end], Tj[1, end])
-            A = np.stack([Nj[0, end], Tj[0, end]], axis=1)
-            ab, *_ = np.linalg.lstsq(A, tgt, rcond=None)
-            res = float(np.linalg.norm(tgt - A @ ab))
-            if res > max(tol, 1e-7 * float(np.linalg.norm(tgt))):
+            if res[i, end] > lim[i, end]:
+                other = _OTHER[nm, end][0]
                 raise CompatibilityError(
                     f"quad {k}: at the corner of its edges {nm} and {other} the tangent of "
-                    f"{other} leaves the tangent plane along {nm} by {res:.3g}; the boundary "
-                    "curves must meet inside the neighbours' tangent planes for a G1 fill"
+                    f"{other} leaves the tangent plane along {nm} by {res[i, end]:.3g}; the "
+                    "boundary curves must meet inside the neighbours' tangent planes for a G1 "
+                    "fill"
                 )
-            e.ab[end] = ab
-        Ns, Ts = _jets(e.N, ts)[0], _jets(e.T, ts)[0]
-        G = np.stack([Ns, Ts], axis=2)  # (m, 3, 2)
-        e.ab_ideal = np.einsum("mij,mj->mi", np.linalg.pinv(G), e.ideal_d)
-        fit = _jets(_ab_fit(e, ts, slopes=False), x01, 1)[1]
-        e.slope[0], e.slope[1] = fit[0].copy(), fit[1].copy()
-    mismatch = {}
-    for (e1, t1), (e2, t2) in _CORNERS:
+            e.jet[end] = (Nj[i, 0, end], Nj[i, 1, end], Tj[i, 0, end], Tj[i, 1, end])
+            e.ab[end] = ab[i, end]
+    ab_ideal = np.einsum("emij,emj->emi", Gp[:, 2:],
+                         np.stack([edges[nm].ideal_d for nm in names]))
+    for i, nm in enumerate(names):
+        edges[nm].ab_ideal = ab_ideal[i]
+    fit = _jets(_ab_fit([edges[nm] for nm in names], ts, slopes=False), x01, 1)[1]
+    for i, nm in enumerate(names):
+        edges[nm].slope[0], edges[nm].slope[1] = fit[0, i].copy(), fit[1, i].copy()
+    row = {nm: i for i, nm in enumerate(names)}
+    tws = [twists.get(({"c0": 0, "c1": 1}[e1], {"g0": 0, "g1": 1}[e2]))
+           for (e1, _), (e2, _) in _CORNERS]
+    cols, rs = [], []
+    for ((e1, t1), (e2, t2)), tw in zip(_CORNERS, tws, strict=True):
         E1, E2 = edges[e1], edges[e2]
-        tw = twists.get(({"c0": 0, "c1": 1}[e1], {"g0": 0, "g1": 1}[e2]))
-        for E, end in ((E1, t1), (E2, t2)) if tw is not None else ():
-            N, dN, T, dT = E.jet[end]
+        for nm, end in ((e1, t1), (e2, t2)) if tw is not None else ():
+            E = edges[nm]
+            _, dN, _, dT = E.jet[end]
             a, b = E.ab[end]
-            A = np.stack([N, T], axis=1)
-            E.slope[end] = np.linalg.lstsq(A, tw - a * dN - b * dT, rcond=None)[0]
+            E.slope[end] = Ap[row[nm], end] @ (tw - a * dN - b * dT)
         N1, dN1, T1, dT1 = E1.jet[t1]
         N2, dN2, T2, dT2 = E2.jet[t2]
         (a1, b1), (a2, b2) = E1.ab[t1], E2.ab[t2]
-        cols = np.stack([N1, T1, -N2, -T2], axis=1)
-        scale = np.linalg.norm(cols, axis=0)
-        As = cols / scale
-        r = -(a1 * dN1 + b1 * dT1) + (a2 * dN2 + b2 * dT2)
+        cols.append(np.stack([N1, T1, -N2, -T2], axis=1))
+        rs.append(-(a1 * dN1 + b1 * dT1) + (a2 * dN2 + b2 * dT2))
+    cols = np.stack(cols)  # (4, 3, 4)
+    scales = np.linalg.norm(cols, axis=1)  # (4, 4)
+    Ass = cols / scales[:, None, :]
+    # the four columns span the common tangent plane (rank 2): the pseudo-inverse leaves the
+    # normal part of r alone (the twist the carriers' curvatures disagree on)
+    Asp = np.linalg.pinv(Ass, rcond=1e-7)
+    mismatch = {}
+    for c, (((e1, t1), (e2, t2)), tw) in enumerate(zip(_CORNERS, tws, strict=True)):
+        E1, E2 = edges[e1], edges[e2]
+        As, r, scale = Ass[c], rs[c], scales[c]
 
-        def solve(s1, s2, As=As, r=r, scale=scale):
+        def solve(s1, s2, As=As, Ap=Asp[c], r=r, scale=scale):
             y0 = np.concatenate([s1, s2]) * scale
-            # the four columns span the common tangent plane (rank 2): the pseudo-inverse
-            # leaves the normal part of r alone (the twist the carriers' curvatures disagree on)
-            y = y0 + np.linalg.pinv(As, rcond=1e-7) @ (r - As @ y0)
+            y = y0 + Ap @ (r - As @ y0)
             return y / scale, float(np.linalg.norm(r - As @ y))
 
         xx, mis = solve(E1.slope[t1], E2.slope[t2])
@@ -985,28 +1044,38 @@ def _solve_quad(edges: dict[str, _Edge], twists: dict[tuple[int, int], np.ndarra
             xx, mis = solve(E1.ab[1] - E1.ab[0], E2.ab[1] - E2.ab[0])
         E1.slope[t1], E2.slope[t2] = xx[:2], xx[2:]
         mismatch[{"c0": 0, "c1": 1}[e1], {"g0": 0, "g1": 1}[e2]] = mis
+    fits = _ab_fit([edges[nm] for nm in names], ts, slopes=True)
+    a = _jets(fits, _FOLD_T)[0, :, :, 0]  # (samples, 4): a along each edge
+    for i, nm in enumerate(names):
+        edges[nm].ab_curve = fits[i]
+        edges[nm].a_min = float(np.min(a[:, i] * edges[nm].sign))
     return mismatch
+
+
+_FOLD_T = np.linspace(0.0, 1.0, 201)[1:-1]  # where a must keep its sign (the quad not fold)
 
 
 def _cross_field(e: _Edge, k: int) -> BSplineCurve:
     """``d = a N + b T`` with the fitted cubic splines ``a, b`` of the edge, as an exact spline."""
-    ts = _samples(_SPANS)
-    ab = _ab_fit(e, ts, slopes=True)
-    av = _jets(ab, np.linspace(0.0, 1.0, 201)[1:-1])[0, :, 0] * e.sign
-    if np.min(av) <= 0.0:
+    if e.ab_curve is None:
+        e.ab_curve = _ab_fit([e], _samples(_SPANS), True)[0]
+        e.a_min = float(np.min(_jets(e.ab_curve, _FOLD_T)[0, :, 0] * e.sign))
+    ab = e.ab_curve
+    if e.a_min <= 0.0:
         raise GeometryError(
             f"quad {k}: along its edge {e.name} the transversal part of the cross-boundary "
             "tangent changes sign: the quad would fold; the hole is too far from convex for a "
             "split at one centre"
         )
-    A = BSplineCurve._trusted(ab.degree, ab.knots, ab.poles[:, :1].copy())
-    B = BSplineCurve._trusted(ab.degree, ab.knots, ab.poles[:, 1:].copy())
-    sa = SplineSpace.of_curve(A)
+    sa = SplineSpace.of_curve(ab)
     N, T = e.N, e.T
-    return spline_from(
-        [product(sa, SplineSpace.of_curve(N)), product(sa, SplineSpace.of_curve(T))],
-        lambda x: _jets(A, x)[0] * _jets(N, x)[0] + _jets(B, x)[0] * _jets(T, x)[0],
-    )
+
+    def d(x):
+        a_b = _jets(ab, x)[0]
+        return a_b[:, :1] * _jets(N, x)[0] + a_b[:, 1:] * _jets(T, x)[0]
+
+    return spline_from([product(sa, SplineSpace.of_curve(N)), product(sa, SplineSpace.of_curve(T))],
+                       d)
 
 
 def _second_fields(edges: dict[str, _Edge], d: dict[str, BSplineCurve]
@@ -1017,26 +1086,22 @@ def _second_fields(edges: dict[str, _Edge], d: dict[str, BSplineCurve]
     derivative, one ``S_uuvv`` shared by both edges of a corner)."""
     ts = _samples(_SPANS)
     x01 = np.array([0.0, 1.0])
+    names = list(edges)
     jets = {nm: _jets(e.curve, x01, 2) for nm, e in edges.items()}
     djets = {nm: _jets(d[nm], x01, 2) for nm in edges}
-    cons = {}
-    for nm in edges:
-        cons[nm] = []
-        for end in (0, 1):
-            other, oend = _OTHER[nm, end]
-            cons[nm] += [(float(end), 0, None, jets[other][2, oend]),
-                         (float(end), 1, None, djets[other][2, oend])]
-    first = {nm: _fit_constrained(5, _SPANS, ts, e.ideal_dd, cons[nm], e.weight)
-             for nm, e in edges.items()}
-    second = {nm: _jets(first[nm], x01, 2)[2] for nm in edges}
-    out = {}
-    for nm, e in edges.items():
-        extra = []
-        for end in (0, 1):
-            other, oend = _OTHER[nm, end]
-            extra.append((float(end), 2, None, 0.5 * (second[nm][end] + second[other][oend])))
-        out[nm] = _fit_constrained(5, _SPANS, ts, e.ideal_dd, cons[nm] + extra, e.weight)
-    return out
+    Y = np.stack([edges[nm].ideal_dd for nm in names])
+    weights = [edges[nm].weight for nm in names]
+    # c(end) = the other edge's S_uu/S_vv (i = 0), c'(end) = its cross field's (i = 1)
+    cons = [(float(end), i, None, np.stack([(jets, djets)[i][o][2, oe] for o, oe in
+                                            (_OTHER[nm, end] for nm in names)]))
+            for end in (0, 1) for i in (0, 1)]
+    first = _fit_constrained(5, _SPANS, ts, Y, cons, weights)
+    second = dict(zip(names, np.moveaxis(_jets(first, x01, 2)[2], 1, 0), strict=True))
+    extra = [(float(end), 2, None, np.stack(
+        [0.5 * (second[nm][end] + second[_OTHER[nm, end][0]][_OTHER[nm, end][1]])
+         for nm in names])) for end in (0, 1)]
+    return dict(zip(names, _fit_constrained(5, _SPANS, ts, Y, cons + extra, weights),
+                    strict=True))
 
 
 #: the quintic Hermite basis in Bernstein form, in the order [value at 0, value at 1, first
