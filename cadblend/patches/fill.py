@@ -935,6 +935,34 @@ class _Edge:
     a_min: float = 0.0  # the least sign * a along the edge (> 0: the quad does not fold there)
 
 
+def _quad_edges(k: int, halves: list, spokes: list[_Spoke], ideal: dict[str, tuple],
+                ts: np.ndarray) -> dict[str, _Edge]:
+    """The four edges of quad ``k`` (module docstring): ``g0`` the first half of loop curve
+    ``k``, ``c0`` the second half of curve ``k - 1`` (reversed), ``c1`` spoke ``k``, ``g1`` spoke
+    ``k - 1``, with their carriers, tangent fields and the reference's cross data ``ideal``."""
+    (g0, Ng0, Tg0), _ = halves[k]
+    _, (c0r, Nc0r, Tc0r) = halves[k - 1]
+    c0, Nc0 = c0r.reversed(), Nc0r.reversed()
+    Tc0 = Tc0r.reversed()
+    Tc0 = BSplineCurve(Tc0.degree, Tc0.knots, -Tc0.poles)
+    s_k, s_p = spokes[k], spokes[k - 1]
+    edges = {
+        "g0": _Edge("g0", g0, Ng0, Tg0, 1.0),
+        "c0": _Edge("c0", c0, Nc0, Tc0, 1.0),
+        "c1": _Edge("c1", s_k.curve, s_k.N, derivative_curve(s_k.curve), 1.0),
+        "g1": _Edge("g1", s_p.curve, s_p.N, derivative_curve(s_p.curve), -1.0),
+    }
+    for nm, e in edges.items():
+        _, e.ideal_d, e.ideal_dd = ideal[nm]
+    ta, tb = _jets(g0, [0.0], 1)[1, 0], _jets(c0, [0.0], 1)[1, 0]
+    if np.arctan2(np.linalg.norm(np.cross(ta, tb)), -(ta @ tb)) > _FLAT_VERTEX:
+        # a real corner: two sides with different radial data meet along the vertex ray, the
+        # reference is kinked there; fit the boundary halves away from it
+        w = np.clip(ts / _CORNER_REACH, 0.0, 1.0) ** 2
+        edges["g0"].weight = edges["c0"].weight = w
+    return edges
+
+
 #: (edge, end) -> (the other edge at that corner, its end): the cross derivative of an edge at a
 #: corner is the derivative of the other edge there (Lakså §9.6.2, the tangent conditions)
 _OTHER = {("g0", 0): ("c0", 0), ("g0", 1): ("c1", 0), ("g1", 0): ("c0", 1), ("g1", 1): ("c1", 1),
@@ -1415,45 +1443,30 @@ def fill(
         pieces = [_halves(f) for f in (side.curve, side.N)]
         halves.append(tuple((pieces[0][h].reparametrize(0, 1), pieces[1][h].reparametrize(0, 1),
                              _tangent_field(pieces[0][h].reparametrize(0, 1))) for h in (0, 1)))
-    quads, mismatch, formula_dev, corner_dev = [], {}, 0.0, 0.0
-    for k in range(N):
-        (g0, Ng0, Tg0), _ = halves[k]
-        _, (c0r, Nc0r, Tc0r) = halves[k - 1]
-        c0, Nc0 = c0r.reversed(), Nc0r.reversed()
-        Tc0 = Tc0r.reversed()
-        Tc0 = BSplineCurve(Tc0.degree, Tc0.knots, -Tc0.poles)
-        s_k, s_p = spokes[k], spokes[k - 1]
-        edges = {
-            "g0": _Edge("g0", g0, Ng0, Tg0, 1.0),
-            "c0": _Edge("c0", c0, Nc0, Tc0, 1.0),
-            "c1": _Edge("c1", s_k.curve, s_k.N, derivative_curve(s_k.curve), 1.0),
-            "g1": _Edge("g1", s_p.curve, s_p.N, derivative_curve(s_p.curve), -1.0),
-        }
-        for nm, e in edges.items():
-            _, e.ideal_d, e.ideal_dd = ideal[k][nm]
-        ta, tb = _jets(g0, [0.0], 1)[1, 0], _jets(c0, [0.0], 1)[1, 0]
-        if np.arctan2(np.linalg.norm(np.cross(ta, tb)), -(ta @ tb)) > _FLAT_VERTEX:
-            # a real corner: two sides with different radial data meet along the vertex ray,
-            # the reference is kinked there; fit the boundary halves away from it
-            w = np.clip(ts / _CORNER_REACH, 0.0, 1.0) ** 2
-            edges["g0"].weight = edges["c0"].weight = w
+    quad_edges = [_quad_edges(k, halves, spokes, ideal[k], ts) for k in range(N)]
+    mismatch = {}
+    for k, edges in enumerate(quad_edges):
         mm = _solve_quad(edges, twists[k], k, tol)
         mismatch[k] = mm[0, 0]
         if twist_policy == "strict" and mm[0, 0] > max(tol, 1e-9 * size):
             raise CompatibilityError(
                 f"at the vertex where boundary curves {sides[k - 1].index} and {sides[k].index} "
-                f"meet ({np.round(g0.evaluate(np.array([0.0]))[0], 6).tolist()}) the two "
-                f"neighbours' curvatures disagree: the twist conditions differ by {mm[0, 0]:.3g} "
-                "along the normal, so no regular G1 quad matches both; use "
+                f"meet ({np.round(edges['g0'].curve.evaluate(np.array([0.0]))[0], 6).tolist()}) "
+                f"the two neighbours' curvatures disagree: the twist conditions differ by "
+                f"{mm[0, 0]:.3g} along the normal, so no regular G1 quad matches both; use "
                 "twist_policy='average' to accept (and measure) a normal angle near it"
             )
+    data = []
+    for k, edges in enumerate(quad_edges):
         d = {nm: _cross_field(e, k) for nm, e in edges.items()}
         dd = _second_fields(edges, d)
-        c = [c0, s_k.curve, d["c0"], d["c1"], dd["c0"], dd["c1"]]
-        g = [g0, s_p.curve, d["g0"], d["g1"], dd["g0"], dd["g1"]]
-        quad, cm, dev = _quintic_coons(c, g)
-        corner_dev, formula_dev = max(corner_dev, cm), max(formula_dev, dev)
-        quads.append(quad)
+        e = edges
+        data.append(([e["c0"].curve, e["c1"].curve, d["c0"], d["c1"], dd["c0"], dd["c1"]],
+                     [e["g0"].curve, e["g1"].curve, d["g0"], d["g1"], dd["g0"], dd["g1"]]))
+    built = [_quintic_coons(c, g) for c, g in data]
+    quads = [q for q, _, _ in built]
+    corner_dev = max(cm for _, cm, _ in built)
+    formula_dev = max(dev for _, _, dev in built)
     shared = [(k, "u1", (k + 1) % N, "v1", "G1") for k in range(N)]
     rep = _measure(quads, sides, C, nC, order, mismatch, size)
     exact = formula_dev <= tolerance.current().exact * size and corner_dev <= _CORNER_ROUNDOFF
