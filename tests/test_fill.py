@@ -261,3 +261,12 @@ def test_build123d_front_end():
     shell = cbd.fill([bd.Edge(e) for e in edges], [bd.Face(f) for f in faces])
     assert isinstance(shell, bd.Shell) and shell.is_valid
     assert len(shell.faces()) == 4
+
+
+def test_parameter_sets_are_symmetric():
+    """A reversed side reuses what is known of the side through ``x -> 1 - x``: every
+    parameter set the fill asks neighbours at must be symmetric about 1/2."""
+    from cadblend.patches import fill as fill_module
+
+    for x, perm in zip(fill_module._PARAM_SETS, fill_module._MIRRORS, strict=True):
+        assert np.max(np.abs(x[perm] - (1.0 - x))) <= 1e-15

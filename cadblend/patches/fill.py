@@ -339,6 +339,15 @@ _PARAM_SETS = (np.array([0.5]), _REFERENCE_T, _side_measure_t())
 _FRAME_SETS = _PARAM_SETS[:2]
 
 
+def _mirror(x: np.ndarray) -> np.ndarray:
+    """The permutation ``perm`` with ``x[perm] = 1 - x`` (to round-off) of a parameter set that
+    is symmetric about 1/2."""
+    return np.argmin(np.abs(x[None, :] - (1.0 - x)[:, None]), axis=1)
+
+
+_MIRRORS = tuple(_mirror(x) for x in _PARAM_SETS)
+
+
 def _store_sets(side: _Side, sets: Sequence[np.ndarray], s: np.ndarray, w: np.ndarray) -> None:
     """Keep the neighbour parameters ``(s, w)`` of the stacked parameter sets, split per set."""
     cuts = np.cumsum([x.size for x in sets])[:-1]
@@ -1211,10 +1220,9 @@ def _fill_normals(sides: list[_Side], inward: np.ndarray) -> np.ndarray:
     """Per side: +1 where the fill (normal = loop tangent x inward direction) agrees with the
     neighbour's normal at the curve's middle, -1 where it does not."""
     out = []
+    t = np.array([0.5])
     for side in sides:
-        t = np.array([0.5])
-        su, sw = _params_at(side, t)
-        n = _jet(side.F, su, sw)[1][0]
+        n = side.frame(t)[0][0]  # the neighbour's own normal: the side's sign is still +1
         p, d = side.curve.evaluate(t)[0], side.curve.evaluate(t, 1)[0]
         out.append(float(np.sign(np.cross(d, inward - p) @ n)))
     return np.array(out)
@@ -1228,8 +1236,16 @@ def _orient(sides: list[_Side], order: list[tuple[int, bool]]
         return sides, order
     out = []
     for side in sides[::-1]:
-        out.append(_Side(side.index, side.curve.reversed(), side.F, side.s[::-1].copy(),
-                         side.w[::-1].copy()))
+        rev = _Side(side.index, side.curve.reversed(), side.F, side.s[::-1].copy(),
+                    side.w[::-1].copy())
+        # the reversed curve at x is the curve at 1 - x: every parameter set is symmetric
+        # about 1/2, so what is known of the side is known of its reversal, permuted
+        for x, perm in zip(_PARAM_SETS, _MIRRORS, strict=True):
+            key = x.tobytes()
+            for known, kept in ((side.params, rev.params), (side.jets, rev.jets)):
+                if key in known:
+                    kept[key] = tuple(a[perm] for a in known[key])
+        out.append(rev)
     return out, [(i, not f) for i, f in order[::-1]]
 
 
