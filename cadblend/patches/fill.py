@@ -917,7 +917,7 @@ def _spoke(ref: _Reference, k: int, ideal: tuple[np.ndarray, ...]) -> _Spoke:
 @dataclasses.dataclass
 class _Edge:
     """One quad edge: its curve, carrier and tangent field, the ideal cross data, and the
-    end values and slopes of ``a, b`` in ``d = a N + b T``."""
+    fitted ``a, b`` of ``d = a N + b T``."""
 
     name: str  # c0, c1, g0, g1
     curve: BSplineCurve
@@ -927,10 +927,6 @@ class _Edge:
     weight: np.ndarray | None = None  # trust in the reference along the edge (fit weights)
     ideal_d: np.ndarray | None = None
     ideal_dd: np.ndarray | None = None
-    ab_ideal: np.ndarray | None = None
-    ab: dict[int, np.ndarray] = dataclasses.field(default_factory=dict)
-    slope: dict[int, np.ndarray] = dataclasses.field(default_factory=dict)
-    jet: dict[int, tuple[np.ndarray, ...]] = dataclasses.field(default_factory=dict)
     ab_curve: BSplineCurve | None = None  # the fitted a, b (set with the final slopes)
     a_min: float = 0.0  # the least sign * a along the edge (> 0: the quad does not fold there)
 
@@ -972,112 +968,111 @@ _CORNERS = ((("c0", 0), ("g0", 0)), (("c1", 0), ("g0", 1)), (("c0", 1), ("g1", 0
             (("c1", 1), ("g1", 1)))
 
 
-def _ab_fit(es: list[_Edge], ts: np.ndarray, slopes: bool) -> list[BSplineCurve]:
-    """The cubics ``a, b`` of several edges closest to their ideal ones, with the edges' end
-    values (and, with ``slopes``, end slopes)."""
-    ends = [(0.0, 0, "ab", 0), (1.0, 0, "ab", 1)]
-    if slopes:
-        ends += [(0.0, 1, "slope", 0), (1.0, 1, "slope", 1)]
-    cons = [(tc, o, None, np.stack([getattr(e, f)[end] for e in es])) for tc, o, f, end in ends]
-    return _fit_constrained(3, _SPANS, ts, np.stack([e.ab_ideal for e in es]), cons,
-                            [e.weight for e in es])
+def _ab_fit(ab_ideal: np.ndarray, ts: np.ndarray, weights: list, values: np.ndarray,
+            slopes: np.ndarray | None = None) -> list[BSplineCurve]:
+    """The cubics ``a, b`` of several edges closest to their ideal ones (``ab_ideal``, at
+    ``ts``), with the edges' end values ``values`` (edge, end, ``[a, b]``) and, when given, end
+    slopes ``slopes``; one stacked fit per fit weight."""
+    cons = [(float(end), 0, None, values[:, end]) for end in (0, 1)]
+    if slopes is not None:
+        cons += [(float(end), 1, None, slopes[:, end]) for end in (0, 1)]
+    return _fit_constrained(3, _SPANS, ts, ab_ideal, cons, weights)
 
 
-def _solve_quad(edges: dict[str, _Edge], twists: dict[tuple[int, int], np.ndarray], k: int,
-                tol: float) -> dict[tuple[int, int], float]:
-    """End values and slopes of ``a, b`` on the four edges of quad ``k``: values from the
+def _solve_quads(quad_edges: list[dict[str, _Edge]],
+                 twists: list[dict[tuple[int, int], np.ndarray]], tol: float
+                 ) -> list[dict[tuple[int, int], float]]:
+    """End values and slopes of ``a, b`` on the four edges of every quad: values from the
     tangent conditions, slopes from the reference twist ``S_uv`` at each corner, corrected
     (least change) so that the in-plane parts of the twist seen from the two edges of a corner
-    agree exactly. Returns the normal part of the twist left unmatched at each corner
-    ``(u, v)``. The small least-squares problems of the eight edge ends, the samples and the
-    four corners are each solved as one stack (pseudo-inverses)."""
+    agree exactly. Returns per quad the normal part of the twist left unmatched at each corner
+    ``(u, v)``. The small least-squares problems of the edge ends, the samples and the corners
+    of all quads are each solved as one stack (pseudo-inverses); sets each edge's fitted
+    ``ab_curve`` and ``a_min``."""
     ts = _samples(_SPANS)
     x01 = np.array([0.0, 1.0])
     tt = np.concatenate([x01, ts])
-    names = list(edges)
-    der = {nm: _jets(e.curve, x01, 1)[1] for nm, e in edges.items()}
-    Nj = np.stack([_jets(edges[nm].N, tt, 1) for nm in names])  # (4, 2, 2 + m, 3)
-    Tj = np.stack([_jets(edges[nm].T, tt, 1) for nm in names])
-    G = np.stack([Nj[:, 0], Tj[:, 0]], axis=-1)  # (4, 2 + m, 3, 2): [N, T] at ends, samples
+    names = list(quad_edges[0])
+    Q, ne = len(quad_edges), len(names)
+    es = [q[nm] for q in quad_edges for nm in names]  # edge i of quad k at ne * k + i
+    r = len(es)
+    der = evaluate_curves([e.curve for e in es], x01, 1)[:, 1].reshape(Q, ne, 2, -1)
+    NT = evaluate_curves([e.N for e in es] + [e.T for e in es], tt, 1)  # (2r, 2, 2 + m, 3)
+    Nj, Tj = NT[:r], NT[r:]
+    G = np.stack([Nj[:, 0], Tj[:, 0]], axis=-1)  # (r, 2 + m, 3, 2): [N, T] at ends, samples
     Gt = np.swapaxes(G, -1, -2)
     try:  # their pseudo-inverses (N, T independent: normal equations)
         Gp = np.linalg.solve(Gt @ G, Gt)
     except np.linalg.LinAlgError:  # a carrier along its tangent somewhere: least norm
         Gp = np.linalg.pinv(G)
     A, Ap = G[:, :2], Gp[:, :2]
-    tgt = np.stack([[der[_OTHER[nm, end][0]][_OTHER[nm, end][1]] for end in (0, 1)]
-                    for nm in names])  # (4, 2, 3)
-    ab = np.einsum("ekij,ekj->eki", Ap, tgt)
+    oi = np.array([[names.index(_OTHER[nm, end][0]) for end in (0, 1)] for nm in names])
+    oe = np.array([[_OTHER[nm, end][1] for end in (0, 1)] for nm in names])
+    tgt = der[:, oi, oe].reshape(r, 2, -1)  # the other edge's tangent at each end
+    ab = np.einsum("ekij,ekj->eki", Ap, tgt)  # (r, 2, 2)
     res = np.linalg.norm(tgt - np.einsum("ekij,ekj->eki", A, ab), axis=-1)
     lim = np.maximum(tol, 1e-7 * np.linalg.norm(tgt, axis=-1))
-    for i, nm in enumerate(names):
-        e = edges[nm]
-        for end in (0, 1):
-            if res[i, end] > lim[i, end]:
-                other = _OTHER[nm, end][0]
-                raise CompatibilityError(
-                    f"quad {k}: at the corner of its edges {nm} and {other} the tangent of "
-                    f"{other} leaves the tangent plane along {nm} by {res[i, end]:.3g}; the "
-                    "boundary curves must meet inside the neighbours' tangent planes for a G1 "
-                    "fill"
-                )
-            e.jet[end] = (Nj[i, 0, end], Nj[i, 1, end], Tj[i, 0, end], Tj[i, 1, end])
-            e.ab[end] = ab[i, end]
-    ab_ideal = np.einsum("emij,emj->emi", Gp[:, 2:],
-                         np.stack([edges[nm].ideal_d for nm in names]))
-    for i, nm in enumerate(names):
-        edges[nm].ab_ideal = ab_ideal[i]
-    fit = _jets(_ab_fit([edges[nm] for nm in names], ts, slopes=False), x01, 1)[1]
-    for i, nm in enumerate(names):
-        edges[nm].slope[0], edges[nm].slope[1] = fit[0, i].copy(), fit[1, i].copy()
-    row = {nm: i for i, nm in enumerate(names)}
-    tws = [twists.get(({"c0": 0, "c1": 1}[e1], {"g0": 0, "g1": 1}[e2]))
-           for (e1, _), (e2, _) in _CORNERS]
-    cols, rs = [], []
-    for ((e1, t1), (e2, t2)), tw in zip(_CORNERS, tws, strict=True):
-        E1, E2 = edges[e1], edges[e2]
-        for nm, end in ((e1, t1), (e2, t2)) if tw is not None else ():
-            E = edges[nm]
-            _, dN, _, dT = E.jet[end]
-            a, b = E.ab[end]
-            E.slope[end] = Ap[row[nm], end] @ (tw - a * dN - b * dT)
-        N1, dN1, T1, dT1 = E1.jet[t1]
-        N2, dN2, T2, dT2 = E2.jet[t2]
-        (a1, b1), (a2, b2) = E1.ab[t1], E2.ab[t2]
-        cols.append(np.stack([N1, T1, -N2, -T2], axis=1))
-        rs.append(-(a1 * dN1 + b1 * dT1) + (a2 * dN2 + b2 * dT2))
-    cols = np.stack(cols)  # (4, 3, 4)
-    scales = np.linalg.norm(cols, axis=1)  # (4, 4)
-    Ass = cols / scales[:, None, :]
+    if np.any(res > lim):
+        j, end = np.argwhere(res > lim)[0]
+        k, nm = int(j) // ne, names[int(j) % ne]
+        other = _OTHER[nm, int(end)][0]
+        raise CompatibilityError(
+            f"quad {k}: at the corner of its edges {nm} and {other} the tangent of "
+            f"{other} leaves the tangent plane along {nm} by {res[j, end]:.3g}; the "
+            "boundary curves must meet inside the neighbours' tangent planes for a G1 "
+            "fill"
+        )
+    ab_ideal = np.einsum("emij,emj->emi", Gp[:, 2:], np.stack([e.ideal_d for e in es]))
+    weights = [e.weight for e in es]
+    slope = np.swapaxes(_jets(_ab_fit(ab_ideal, ts, weights, ab), x01, 1)[1], 0, 1)
+    # the corners (c-edge, end), (g-edge, end) of every quad: (Q, corner, member, ...)
+    ii = np.array([[names.index(e1), names.index(e2)] for (e1, _), (e2, _) in _CORNERS])
+    jj = np.array([[t1, t2] for (_, t1), (_, t2) in _CORNERS])
+    keys = [({"c0": 0, "c1": 1}[e1], {"g0": 0, "g1": 1}[e2]) for (e1, _), (e2, _) in _CORNERS]
+    has = np.array([[key in tw for key in keys] for tw in twists])  # (Q, 4)
+    zero = np.zeros(tgt.shape[-1])
+    TW = np.array([[tw.get(key, zero) for key in keys] for tw in twists])  # (Q, 4, 3)
+
+    def at(x):  # (r, 2, ...) per edge end -> (Q, 4, 2, ...) per corner member
+        return x.reshape((Q, ne) + x.shape[1:])[:, ii, jj]
+
+    Nc, dNc, Tc, dTc = at(Nj[:, 0, :2]), at(Nj[:, 1, :2]), at(Tj[:, 0, :2]), at(Tj[:, 1, :2])
+    abc = at(ab)
+    a, b = abc[..., :1], abc[..., 1:]
+    s_tw = np.einsum("qcmij,qcmj->qcmi", at(Ap), TW[:, :, None] - a * dNc - b * dTc)
+    S = np.where(has[:, :, None, None], s_tw, at(slope)).reshape(Q, 4, 4)
+    ad = a * dNc + b * dTc
+    rs = -ad[:, :, 0] + ad[:, :, 1]  # (Q, 4, 3)
+    cols = np.stack([Nc[:, :, 0], Tc[:, :, 0], -Nc[:, :, 1], -Tc[:, :, 1]], axis=-1)
+    scales = np.linalg.norm(cols, axis=-2)  # (Q, 4, 4)
+    Ass = cols / scales[..., None, :]
     # the four columns span the common tangent plane (rank 2): the pseudo-inverse leaves the
     # normal part of r alone (the twist the carriers' curvatures disagree on)
     Asp = np.linalg.pinv(Ass, rcond=1e-7)
-    mismatch = {}
-    for c, (((e1, t1), (e2, t2)), tw) in enumerate(zip(_CORNERS, tws, strict=True)):
-        E1, E2 = edges[e1], edges[e2]
-        As, r, scale = Ass[c], rs[c], scales[c]
 
-        def solve(s1, s2, As=As, Ap=Asp[c], r=r, scale=scale):
-            y0 = np.concatenate([s1, s2]) * scale
-            y = y0 + Ap @ (r - As @ y0)
-            return y / scale, float(np.linalg.norm(r - As @ y))
+    def solve(S):
+        y0 = S * scales
+        y = y0 + np.einsum("qcij,qcj->qci", Asp, rs - np.einsum("qcij,qcj->qci", Ass, y0))
+        return y / scales, np.linalg.norm(rs - np.einsum("qcij,qcj->qci", Ass, y), axis=-1)
 
-        xx, mis = solve(E1.slope[t1], E2.slope[t2])
-        size_ab = max(float(np.max(np.abs(np.concatenate([E1.ab[0], E1.ab[1], E2.ab[0],
-                                                          E2.ab[1]])))), 1e-300)
-        if tw is None and float(np.max(np.abs(xx))) > _WILD_SLOPE * size_ab:
-            # at a boundary vertex where the sides' radial data differ the reference has no
-            # usable twist (a real corner between unlike neighbours): start from the linear
-            # a, b instead (as coons_g1 does)
-            xx, mis = solve(E1.ab[1] - E1.ab[0], E2.ab[1] - E2.ab[0])
-        E1.slope[t1], E2.slope[t2] = xx[:2], xx[2:]
-        mismatch[{"c0": 0, "c1": 1}[e1], {"g0": 0, "g1": 1}[e2]] = mis
-    fits = _ab_fit([edges[nm] for nm in names], ts, slopes=True)
-    a = _jets(fits, _FOLD_T)[0, :, :, 0]  # (samples, 4): a along each edge
-    for i, nm in enumerate(names):
-        edges[nm].ab_curve = fits[i]
-        edges[nm].a_min = float(np.min(a[:, i] * edges[nm].sign))
-    return mismatch
+    xx, mis = solve(S)
+    abq = ab.reshape(Q, ne, 2, 2)[:, ii]  # (Q, 4, member, end, 2)
+    size_ab = np.maximum(np.max(np.abs(abq), axis=(2, 3, 4)), 1e-300)
+    # at a boundary vertex where the sides' radial data differ the reference has no usable
+    # twist (a real corner between unlike neighbours): start from the linear a, b instead (as
+    # coons_g1 does)
+    wild = ~has & (np.max(np.abs(xx), axis=-1) > _WILD_SLOPE * size_ab)
+    if np.any(wild):
+        xl, ml = solve((abq[:, :, :, 1] - abq[:, :, :, 0]).reshape(Q, 4, 4))
+        xx, mis = np.where(wild[..., None], xl, xx), np.where(wild, ml, mis)
+    slopes = np.empty((Q, ne, 2, 2))
+    slopes[:, ii, jj] = xx.reshape(Q, 4, 2, 2)
+    fits = _ab_fit(ab_ideal, ts, weights, ab, slopes.reshape(r, 2, 2))
+    signs = np.array([e.sign for e in es])
+    a_min = np.min(_jets(fits, _FOLD_T)[0, :, :, 0] * signs, axis=0)  # a along each edge
+    for e, f, m in zip(es, fits, a_min, strict=True):
+        e.ab_curve, e.a_min = f, float(m)
+    return [dict(zip(keys, map(float, m), strict=True)) for m in mis]
 
 
 _FOLD_T = np.linspace(0.0, 1.0, 201)[1:-1]  # where a must keep its sign (the quad not fold)
@@ -1085,9 +1080,6 @@ _FOLD_T = np.linspace(0.0, 1.0, 201)[1:-1]  # where a must keep its sign (the qu
 
 def _cross_field(e: _Edge, k: int) -> BSplineCurve:
     """``d = a N + b T`` with the fitted cubic splines ``a, b`` of the edge, as an exact spline."""
-    if e.ab_curve is None:
-        e.ab_curve = _ab_fit([e], _samples(_SPANS), True)[0]
-        e.a_min = float(np.min(_jets(e.ab_curve, _FOLD_T)[0, :, 0] * e.sign))
     ab = e.ab_curve
     if e.a_min <= 0.0:
         raise GeometryError(
@@ -1445,8 +1437,8 @@ def fill(
                              _tangent_field(pieces[0][h].reparametrize(0, 1))) for h in (0, 1)))
     quad_edges = [_quad_edges(k, halves, spokes, ideal[k], ts) for k in range(N)]
     mismatch = {}
-    for k, edges in enumerate(quad_edges):
-        mm = _solve_quad(edges, twists[k], k, tol)
+    for k, (edges, mm) in enumerate(zip(quad_edges, _solve_quads(quad_edges, twists, tol),
+                                        strict=True)):
         mismatch[k] = mm[0, 0]
         if twist_policy == "strict" and mm[0, 0] > max(tol, 1e-9 * size):
             raise CompatibilityError(
