@@ -98,7 +98,14 @@ from ..tolerance import model_size
 from .boolean_sum import assemble, bernstein_blend, sum_values
 from .function_fit import fit_function
 from .measure import lies_on, project_to_surface
-from .spline_space import SplineSpace, derivative_curve, evaluate_curves, product, spline_from
+from .spline_space import (
+    SplineSpace,
+    derivative_curve,
+    evaluate_curves,
+    product,
+    spline_from,
+    union,
+)
 
 __all__ = ["fill", "FillReport"]
 
@@ -1078,50 +1085,71 @@ def _solve_quads(quad_edges: list[dict[str, _Edge]],
 _FOLD_T = np.linspace(0.0, 1.0, 201)[1:-1]  # where a must keep its sign (the quad not fold)
 
 
-def _cross_field(e: _Edge, k: int) -> BSplineCurve:
-    """``d = a N + b T`` with the fitted cubic splines ``a, b`` of the edge, as an exact spline."""
-    ab = e.ab_curve
-    if e.a_min <= 0.0:
-        raise GeometryError(
-            f"quad {k}: along its edge {e.name} the transversal part of the cross-boundary "
-            "tangent changes sign: the quad would fold; the hole is too far from convex for a "
-            "split at one centre"
-        )
-    sa = SplineSpace.of_curve(ab)
-    N, T = e.N, e.T
+def _cross_fields(quad_edges: list[dict[str, _Edge]]) -> list[dict[str, BSplineCurve]]:
+    """``d = a N + b T`` with the fitted cubic splines ``a, b`` of every edge of every quad, as
+    exact splines (Greville collocation in the product space): the edges whose carriers and
+    tangent fields share their spaces are evaluated and collocated together."""
+    es = [(k, e) for k, q in enumerate(quad_edges) for e in q.values()]
+    for k, e in es:
+        if e.a_min <= 0.0:
+            raise GeometryError(
+                f"quad {k}: along its edge {e.name} the transversal part of the cross-boundary "
+                "tangent changes sign: the quad would fold; the hole is too far from convex "
+                "for a split at one centre"
+            )
+    sa = SplineSpace.of_curve(es[0][1].ab_curve)  # a, b: the cubics of _ab_fit, one space
+    groups: dict[tuple, list[int]] = {}
+    spaces: dict[tuple, SplineSpace] = {}
+    for i, (_, e) in enumerate(es):
+        sN, sT = SplineSpace.of_curve(e.N), SplineSpace.of_curve(e.T)
+        key = sN.key() + sT.key()
+        if key not in spaces:
+            spaces[key] = union([product(sa, sN), product(sa, sT)])
+        groups.setdefault(key, []).append(i)
+    out: list[Any] = [None] * len(es)
+    for key, idx in groups.items():
+        target, g = spaces[key], len(idx)
+        x = target.greville()
+        ab = _jets([es[i][1].ab_curve for i in idx], x)[0]  # (n, g, 2)
+        NT = evaluate_curves([es[i][1].N for i in idx] + [es[i][1].T for i in idx], x)
+        NT = NT[:, 0].transpose(1, 0, 2)  # (n, 2 g, dim)
+        V = ab[:, :, :1] * NT[:, :g] + ab[:, :, 1:] * NT[:, g:]  # (n, g, dim)
+        coef = target.represent(V.reshape(x.size, -1)).reshape(V.shape)
+        for j, i in enumerate(idx):
+            out[i] = target.curve(coef[:, j])
+    it = iter(out)
+    return [{nm: next(it) for nm in q} for q in quad_edges]
 
-    def d(x):
-        a_b = _jets(ab, x)[0]
-        return a_b[:, :1] * _jets(N, x)[0] + a_b[:, 1:] * _jets(T, x)[0]
 
-    return spline_from([product(sa, SplineSpace.of_curve(N)), product(sa, SplineSpace.of_curve(T))],
-                       d)
-
-
-def _second_fields(edges: dict[str, _Edge], d: dict[str, BSplineCurve]
-                   ) -> dict[str, BSplineCurve]:
-    """The second cross derivatives of the four edges of a quad: degree-5 splines closest to
-    the reference's, with the corner values the quintic boolean sum needs (``S_uu``/``S_vv`` =
-    the other edge's second derivative, ``S_uuv``/``S_uvv`` = the other cross field's second
-    derivative, one ``S_uuvv`` shared by both edges of a corner)."""
+def _second_fields(quad_edges: list[dict[str, _Edge]], d: list[dict[str, BSplineCurve]]
+                   ) -> list[dict[str, BSplineCurve]]:
+    """The second cross derivatives of the four edges of every quad: degree-5 splines closest
+    to the reference's, with the corner values the quintic boolean sum needs (``S_uu``/``S_vv``
+    = the other edge's second derivative, ``S_uuv``/``S_uvv`` = the other cross field's second
+    derivative, one ``S_uuvv`` shared by both edges of a corner); the edges of all quads in two
+    stacked fits (per fit weight)."""
     ts = _samples(_SPANS)
     x01 = np.array([0.0, 1.0])
-    names = list(edges)
-    jets = {nm: _jets(e.curve, x01, 2) for nm, e in edges.items()}
-    djets = {nm: _jets(d[nm], x01, 2) for nm in edges}
-    Y = np.stack([edges[nm].ideal_dd for nm in names])
-    weights = [edges[nm].weight for nm in names]
+    names = list(quad_edges[0])
+    Q, ne = len(quad_edges), len(names)
+    es = [q[nm] for q in quad_edges for nm in names]
+    r = len(es)
+    J = evaluate_curves([e.curve for e in es] + [dq[nm] for dq in d for nm in names], x01,
+                        2)[:, 2].reshape(2, Q, ne, 2, -1)  # [curve, d][quad, edge, end]
+    oi = np.array([[names.index(_OTHER[nm, end][0]) for nm in names] for end in (0, 1)])
+    oe = np.array([[_OTHER[nm, end][1] for nm in names] for end in (0, 1)])
+    Y = np.stack([e.ideal_dd for e in es])
+    weights = [e.weight for e in es]
     # c(end) = the other edge's S_uu/S_vv (i = 0), c'(end) = its cross field's (i = 1)
-    cons = [(float(end), i, None, np.stack([(jets, djets)[i][o][2, oe] for o, oe in
-                                            (_OTHER[nm, end] for nm in names)]))
+    cons = [(float(end), i, None, J[i][:, oi[end], oe[end]].reshape(r, -1))
             for end in (0, 1) for i in (0, 1)]
     first = _fit_constrained(5, _SPANS, ts, Y, cons, weights)
-    second = dict(zip(names, np.moveaxis(_jets(first, x01, 2)[2], 1, 0), strict=True))
-    extra = [(float(end), 2, None, np.stack(
-        [0.5 * (second[nm][end] + second[_OTHER[nm, end][0]][_OTHER[nm, end][1]])
-         for nm in names])) for end in (0, 1)]
-    return dict(zip(names, _fit_constrained(5, _SPANS, ts, Y, cons + extra, weights),
-                    strict=True))
+    second = np.moveaxis(_jets(first, x01, 2)[2], 1, 0).reshape(Q, ne, 2, -1)
+    extra = [(float(end), 2, None,
+              (0.5 * (second[:, :, end] + second[:, oi[end], oe[end]])).reshape(r, -1))
+             for end in (0, 1)]
+    it = iter(_fit_constrained(5, _SPANS, ts, Y, cons + extra, weights))
+    return [{nm: next(it) for nm in names} for _ in quad_edges]
 
 
 #: the quintic Hermite basis in Bernstein form, in the order [value at 0, value at 1, first
@@ -1449,10 +1477,8 @@ def fill(
                 "twist_policy='average' to accept (and measure) a normal angle near it"
             )
     data = []
-    for k, edges in enumerate(quad_edges):
-        d = {nm: _cross_field(e, k) for nm, e in edges.items()}
-        dd = _second_fields(edges, d)
-        e = edges
+    cross = _cross_fields(quad_edges)
+    for e, d, dd in zip(quad_edges, cross, _second_fields(quad_edges, cross), strict=True):
         data.append(([e["c0"].curve, e["c1"].curve, d["c0"], d["c1"], dd["c0"], dd["c1"]],
                      [e["g0"].curve, e["g1"].curve, d["g0"], d["g1"], dd["g0"], dd["g1"]]))
     built = [_quintic_coons(c, g) for c, g in data]
