@@ -42,9 +42,11 @@ __all__ = [
     "bernstein_blend",
     "unit_curve",
     "direction",
+    "directions",
     "boolean_sum",
     "assemble",
     "evaluate_sum",
+    "evaluate_grids",
     "sum_values",
 ]
 
@@ -159,14 +161,25 @@ class Direction:
     den: np.ndarray | None = None
 
 
-def direction(
-    curves: Sequence[BSplineCurve], blends: Sequence[Blend], what: str = "u"
-) -> Direction:
-    """Bring the data curves and blends of one direction into their common (product) space by
-    Greville collocation.
+@dataclasses.dataclass
+class _Plan:
+    """How one direction's functions meet their denominators: ``dens`` the distinct
+    denominators (evaluator and space), ``den_of[i]`` the one curve ``i`` carries (None: not
+    rational), ``blend_den`` the index of the blends' shared one, ``spaces`` the space of each
+    function times its denominator complement (curves, blends, then the common denominator)."""
 
-    ``curves`` must be clamped B-splines on [0, 1].
-    """
+    dens: list[tuple[Callable[[np.ndarray], np.ndarray], SplineSpace]]
+    den_of: list[int | None]
+    own_w: list[BSplineCurve | None]
+    blend_den: int | None
+    spaces: list[SplineSpace]
+
+    @property
+    def rational(self) -> bool:
+        return bool(self.dens)
+
+
+def _plan(curves: Sequence[BSplineCurve], blends: Sequence[Blend], what: str) -> _Plan:
     dens: list[tuple[Callable[[np.ndarray], np.ndarray], SplineSpace]] = []
     den_of: list[int | None] = []
     owners: list[BSplineCurve] = []
@@ -193,7 +206,6 @@ def direction(
         b0 = next(b for b in blends if b.den is not None)
         blend_den_index = len(dens)
         dens.append((b0.den, b0.space))
-    rational = bool(dens)
     own_w = [None if j is None or curves[i] is owners[j] else _weight_function(curves[i])
              for i, j in enumerate(den_of)]
 
@@ -204,50 +216,89 @@ def direction(
     for b in blends:
         j = blend_den_index if b.den is not None else None
         spaces.append(product(b.space, *[s for i, (_, s) in enumerate(dens) if i != j]))
-    if rational:
+    if dens:
         spaces.append(product(*[s for _, s in dens]))
+    return _Plan(dens, den_of, own_w, blend_den_index, spaces)
+
+
+def _columns(plan: _Plan, blends: Sequence[Blend], P: np.ndarray, fx: np.ndarray,
+             w: np.ndarray, bx: np.ndarray) -> np.ndarray:
+    """Every function times its denominator complement, as the columns of right-hand sides:
+    the curves' coordinates, then the blends, then the denominator; for ``G`` sets of data at
+    once: ``P (G, K, m, dim)`` the curves, ``fx (G, len(plan.dens), m)`` the denominators,
+    ``w (G, K, m)`` each rational curve's own weight function, ``bx (L, m)`` the blends'
+    numerators. Returns ``(G, m, columns)``."""
+
+    def D(skip: int | None = None) -> np.ndarray:
+        out = np.ones(fx.shape[::2])
+        for j in range(fx.shape[1]):
+            if j != skip:
+                out = out * fx[:, j]
+        return out
+
+    cols = []
+    for i, j in enumerate(plan.den_of):
+        if j is None:
+            cols.append(P[:, i] * D()[..., None])
+        else:
+            cols.append(P[:, i] * (w[:, i] * D(j))[..., None])
+    for b, v in zip(blends, bx, strict=True):
+        j = plan.blend_den if b.den is not None else None
+        cols.append((v * D(j))[..., None])
+    if plan.rational:
+        cols.append(D()[..., None])
+    return np.concatenate(cols, axis=2)
+
+
+def _rows(rows: list[np.ndarray], m: int) -> np.ndarray:
+    return np.stack(rows) if rows else np.zeros((0, m))
+
+
+def _check_degree(space: SplineSpace, what: str) -> None:
+    limit = tolerance.current().max_degree
+    if space.degree > limit:
+        raise ExactnessError(
+            f"the exact {what}-direction space needs degree {space.degree} > {limit} "
+            "(OpenCascade's limit): the product of the denominators of the rational curves "
+            "and blends is too high; use non-rational curves, curves sharing their weights, "
+            "or fewer distinct rational pieces"
+        )
+
+
+def _split(space: SplineSpace, sol: np.ndarray, nc: int, dim: int, nb: int,
+           rational: bool) -> Direction:
+    C = np.ascontiguousarray(sol[:, : nc * dim].reshape(space.n, nc, dim).transpose(1, 0, 2))
+    B = np.ascontiguousarray(sol[:, nc * dim : nc * dim + nb].T)
+    return Direction(space, C, B, np.ascontiguousarray(sol[:, -1]) if rational else None)
+
+
+def direction(
+    curves: Sequence[BSplineCurve], blends: Sequence[Blend], what: str = "u"
+) -> Direction:
+    """Bring the data curves and blends of one direction into their common (product) space by
+    Greville collocation.
+
+    ``curves`` must be clamped B-splines on [0, 1].
+    """
+    plan = _plan(curves, blends, what)
+    rational = plan.rational
 
     def values(x: np.ndarray) -> np.ndarray:
-        """Every function times its denominator complement at ``x``, as the columns of one
-        right-hand side: the curves' coordinates, then the blends, then the denominator."""
-        fx = [f(x) for f, _ in dens]
-
-        def D(skip: int | None = None) -> np.ndarray:
-            out = np.ones_like(x)
-            for j, v in enumerate(fx):
-                if j != skip:
-                    out = out * v
-            return out
-
+        """The right-hand side at ``x`` (:func:`_columns` of this one set)."""
+        fx = _rows([f(x) for f, _ in plan.dens], x.size)
         P = evaluate_curves(curves, x)[:, 0] if curves else np.zeros((0, x.size, 1))
-        cols = []
-        for i, j in enumerate(den_of):
-            if j is None:
-                cols.append(P[i] * D()[:, None])
-            else:
-                w = fx[j] if own_w[i] is None else own_w[i].evaluate(x)[:, 0]
-                cols.append(P[i] * (w * D(j))[:, None])
-        for b in blends:
-            j = blend_den_index if b.den is not None else None
-            cols.append((np.asarray(b.numerator(x), dtype=float) * D(j))[:, None])
-        if rational:
-            cols.append(D()[:, None])
-        return np.concatenate(cols, axis=1)
+        w = _rows([np.zeros_like(x) if j is None else fx[j] if o is None else o.evaluate(x)[:, 0]
+                   for j, o in zip(plan.den_of, plan.own_w, strict=True)], x.size)
+        bx = _rows([np.asarray(b.numerator(x), dtype=float) for b in blends], x.size)
+        return _columns(plan, blends, P[None], fx[None], w[None], bx)[0]
 
     limit = tolerance.current().max_degree
     extra = 0
     while True:
-        space = union(spaces, extra)
-        if space.degree > limit:
-            raise ExactnessError(
-                f"the exact {what}-direction space needs degree {space.degree} > {limit} "
-                "(OpenCascade's limit): the product of the denominators of the rational curves "
-                "and blends is too high; use non-rational curves, curves sharing their weights, "
-                "or fewer distinct rational pieces"
-            )
+        space = union(plan.spaces, extra)
+        _check_degree(space, what)
         sol = space.represent(values(space.greville()))
-        Dc = sol[:, -1] if rational else None
-        if Dc is None or np.all(Dc > 0):
+        if not rational or np.all(sol[:, -1] > 0):
             break
         extra += 1  # degree elevation makes the coefficients of a positive function positive
         if space.degree + 1 > limit:
@@ -255,10 +306,60 @@ def direction(
                 f"the common denominator of the {what} direction has non-positive B-spline "
                 f"coefficients up to degree {limit}; extreme weights: reparametrise the arcs"
             )
-    nc, dim = len(curves), (curves[0].dim if curves else 0)
-    C = np.ascontiguousarray(sol[:, : nc * dim].reshape(space.n, nc, dim).transpose(1, 0, 2))
-    B = np.ascontiguousarray(sol[:, nc * dim : nc * dim + len(blends)].T)
-    return Direction(space, C, B, None if Dc is None else np.ascontiguousarray(Dc))
+    return _split(space, sol, len(curves), curves[0].dim if curves else 0, len(blends),
+                  rational)
+
+
+def directions(
+    curve_sets: Sequence[Sequence[BSplineCurve]], blends: Sequence[Blend], what: str = "u"
+) -> list[Direction]:
+    """:func:`direction` of several sets of data curves with the same blends (e.g. the quads
+    of one fill).
+
+    Sets whose curves have the same degrees, knot vectors and rationality, each rational curve
+    its own denominator (no two of one degree and knot vector), have the same common space:
+    they are collocated together, their right-hand sides stacked into one solve (and their
+    non-rational curves evaluated together). A set whose common denominator needs degree
+    elevation, and every other set, goes through :func:`direction` alone."""
+    out: list[Direction | None] = [None] * len(curve_sets)
+    groups: dict[tuple, list[int]] = {}
+    for q, curves in enumerate(curve_sets):
+        key = tuple((c.degree, c.knots.tobytes(), c.is_rational, c.dim) for c in curves)
+        rat = [k[:2] for k in key if k[2]]
+        if curves and len(set(rat)) == len(rat):
+            groups.setdefault(key, []).append(q)
+        else:
+            out[q] = direction(curves, blends, what)
+    for g in groups.values():
+        if len(g) == 1:
+            out[g[0]] = direction(curve_sets[g[0]], blends, what)
+            continue
+        first = curve_sets[g[0]]
+        plan = _plan(first, blends, what)
+        space = union(plan.spaces)
+        _check_degree(space, what)
+        x = space.greville()
+        nc, dim, G, m = len(first), first[0].dim, len(g), x.size
+        P = evaluate_curves([c for q in g for c in curve_sets[q]], x)[:, 0]
+        rat = [i for i, j in enumerate(plan.den_of) if j is not None]
+        w = np.zeros((G, nc, m))
+        if rat:
+            W = evaluate_curves([_weight_function(curve_sets[q][i]) for q in g for i in rat],
+                                x)[:, 0, :, 0]
+            w[:, rat] = W.reshape(G, len(rat), m)
+        fx = np.empty((G, len(plan.dens), m))
+        fx[:, : len(rat)] = w[:, rat]  # the curves' own denominators come first, in order
+        if plan.blend_den is not None:
+            fx[:, plan.blend_den] = plan.dens[plan.blend_den][0](x)
+        bx = _rows([np.asarray(b.numerator(x), dtype=float) for b in blends], m)
+        Y = _columns(plan, blends, P.reshape(G, nc, m, dim), fx, w, bx)  # (G, m, cols)
+        sol = space.represent(Y.transpose(1, 0, 2).reshape(m, -1)).reshape(m, G, -1)
+        for a, q in enumerate(g):
+            if plan.rational and not np.all(sol[:, a, -1] > 0):
+                out[q] = direction(curve_sets[q], blends, what)
+            else:
+                out[q] = _split(space, sol[:, a], nc, dim, len(blends), plan.rational)
+    return out  # type: ignore[return-value]
 
 
 def boolean_sum(
@@ -341,3 +442,27 @@ def evaluate_sum(
         np.stack([np.asarray(g(u), dtype=float) for g in u_data]),
         M,
     )
+
+
+def evaluate_grids(surfaces: Sequence[BSplineSurface], u: np.ndarray, v: np.ndarray
+                   ) -> np.ndarray:
+    """The points of several clamped surfaces on the same tensor grid ``u x v`` (inside their
+    domains): ``(len(surfaces), len(u), len(v), dim)``.
+
+    Surfaces of the same degrees and knot vectors share the two basis matrices and one
+    contraction of their stacked (homogeneous) poles (Piegl & Tiller (1997) A3.5, A4.3), so the
+    quads of one construction are measured in one pass instead of one evaluation each."""
+    u, v = np.asarray(u, dtype=float), np.asarray(v, dtype=float)
+    out = np.empty((len(surfaces), u.size, v.size, surfaces[0].dim))
+    groups: dict[tuple, list[int]] = {}
+    for q, S in enumerate(surfaces):
+        key = (S.degree_u, S.degree_v, S.is_rational, S.knots_u.tobytes(), S.knots_v.tobytes())
+        groups.setdefault(key, []).append(q)
+    for (pu, pv, rational, _, _), g in groups.items():
+        S0 = surfaces[g[0]]
+        Bu = BSpline.design_matrix(u, S0.knots_u, pu).toarray()
+        Bv = BSpline.design_matrix(v, S0.knots_v, pv).toarray()
+        src = np.stack([surfaces[q].homogeneous if rational else surfaces[q].poles for q in g])
+        H = np.einsum("ia,gabd,jb->gijd", Bu, src, Bv, optimize=True)
+        out[g] = H[..., :-1] / H[..., -1:] if rational else H
+    return out

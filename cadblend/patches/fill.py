@@ -95,7 +95,7 @@ from ..nurbs import (
     find_span,
 )
 from ..tolerance import model_size
-from .boolean_sum import assemble, bernstein_blend, sum_values
+from .boolean_sum import bernstein_blend, boolean_sum, directions, evaluate_grids, sum_values
 from .function_fit import fit_function
 from .measure import lies_on, project_to_surface
 from .spline_space import SplineSpace, derivative_curve, evaluate_curves, product, spline_from
@@ -1138,34 +1138,42 @@ _QUINTIC = ((1, 1, 1, 0, 0, 0), (0, 0, 0, 1, 1, 1), (0, 0.2, 0.4, 0, 0, 0),
             (0, 0, 0, -0.4, -0.2, 0), (0, 0, 0.05, 0, 0, 0), (0, 0, 0, 0.05, 0, 0))
 
 
-def _hermite_matrix(data: Sequence[BSplineCurve]) -> np.ndarray:
-    """``M[k][l] = data_l^(k // 2)(k % 2)``: the corner jets read from the six data of one
-    direction (values, first and second cross derivatives at both ends)."""
-    D = evaluate_curves(data, np.array([0.0, 1.0]), 2)  # (6, 3, 2, dim)
-    return D.reshape(len(data), 6, D.shape[-1]).transpose(1, 0, 2)
+def _hermite_matrix(sets: Sequence[Sequence[BSplineCurve]]) -> np.ndarray:
+    """``M[q][k][l] = sets[q]_l^(k // 2)(k % 2)``: the corner jets read from the six data of one
+    direction of each quad (values, first and second cross derivatives at both ends), from one
+    evaluation of all of them."""
+    D = evaluate_curves([c for s in sets for c in s], np.array([0.0, 1.0]), 2)  # (6 Q, 3, 2, d)
+    return D.reshape(len(sets), 6, 6, D.shape[-1]).transpose(0, 2, 1, 3)
 
 
-def _quintic_coons(c: list[BSplineCurve], g: list[BSplineCurve]
-                   ) -> tuple[BSplineSurface, float, float]:
-    """The boolean sum of quintic Hermite interpolation in u (data ``c``: ``S, S_u, S_uu`` at
+def _quintic_coons(data: Sequence[tuple[list[BSplineCurve], list[BSplineCurve]]]
+                   ) -> tuple[list[BSplineSurface], float, float]:
+    """The boolean sums of quintic Hermite interpolation in u (data ``c``: ``S, S_u, S_uu`` at
     ``u = 0, 1``) and in v (data ``g``) (Lakså (9.37) with the quintic Hermite basis in place of
-    the cubic one of (9.39)) as one exact surface; returns it with the largest disagreement of
-    the two readings of the corner jets and its measured deviation from the formula."""
-    Mc, Mg = _hermite_matrix(c), _hermite_matrix(g).transpose(1, 0, 2)
+    the cubic one of (9.39)) of every quad ``(c, g)`` of ``data``, each as one exact surface;
+    returns them with the largest disagreement of the two readings of the corner jets and their
+    largest measured deviation from the formula. The quads are brought into their common spaces
+    together (:func:`directions`) and measured together on a 13 x 13 grid."""
+    cs, gs = [c for c, _ in data], [g for _, g in data]
+    Mcg = _hermite_matrix(cs + gs)
+    Mc, Mg = Mcg[: len(data)], Mcg[len(data) :].transpose(0, 2, 1, 3)
     M = 0.5 * (Mc + Mg)
-    mismatch = float(np.max(np.linalg.norm(Mc - Mg, axis=2)) / max(
-        1.0, float(np.max(np.linalg.norm(M, axis=2)))))
+    mismatch = float(np.max(np.max(np.linalg.norm(Mc - Mg, axis=3), axis=(1, 2)) / np.maximum(
+        1.0, np.max(np.linalg.norm(M, axis=3), axis=(1, 2)))))
     Q = _quintic_blends()
-    surf = assemble(Q, c, Q, g, M)
+    surfs = [boolean_sum(U, V, Mq) for U, V, Mq in
+             zip(directions(gs, Q, "u"), directions(cs, Q, "v"), M, strict=True)]
     # the formula on a 13 x 13 grid: blends and data at the 13 parameters, spread on the grid
     s = np.linspace(0.0, 1.0, 13)
     iu, iv = np.repeat(np.arange(s.size), s.size), np.tile(np.arange(s.size), s.size)
     bs = BSpline.construct_fast(Q[0].space.knots, np.array(_QUINTIC).T, 5)(s).T  # (6, 13)
-    cg = evaluate_curves(c + g, s)[:, 0]  # (12, 13, dim)
-    ref = sum_values(bs[:, iu], cg[:6, iv], bs[:, iv], cg[6:, iu], M)
-    dev = float(np.max(np.linalg.norm(surf.evaluate_grid(s, s).reshape(-1, ref.shape[1]) - ref,
-                                      axis=1)))
-    return surf, mismatch, dev
+    cg = evaluate_curves([x for c, g in data for x in c + g], s)[:, 0]
+    cg = cg.reshape(len(data), 12, s.size, cg.shape[-1])
+    ref = np.stack([sum_values(bs[:, iu], cq[:6, iv], bs[:, iv], cq[6:, iu], Mq)
+                    for cq, Mq in zip(cg, M, strict=True)])
+    grid = evaluate_grids(surfs, s, s).reshape(ref.shape)
+    dev = float(np.max(np.linalg.norm(grid - ref, axis=2)))
+    return surfs, mismatch, dev
 
 
 @functools.cache
@@ -1463,10 +1471,7 @@ def fill(
         e = edges
         data.append(([e["c0"].curve, e["c1"].curve, d["c0"], d["c1"], dd["c0"], dd["c1"]],
                      [e["g0"].curve, e["g1"].curve, d["g0"], d["g1"], dd["g0"], dd["g1"]]))
-    built = [_quintic_coons(c, g) for c, g in data]
-    quads = [q for q, _, _ in built]
-    corner_dev = max(cm for _, cm, _ in built)
-    formula_dev = max(dev for _, _, dev in built)
+    quads, corner_dev, formula_dev = _quintic_coons(data)
     shared = [(k, "u1", (k + 1) % N, "v1", "G1") for k in range(N)]
     rep = _measure(quads, sides, C, nC, order, mismatch, size)
     exact = formula_dev <= tolerance.current().exact * size and corner_dev <= _CORNER_ROUNDOFF
