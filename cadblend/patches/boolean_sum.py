@@ -44,9 +44,11 @@ __all__ = [
     "direction",
     "directions",
     "boolean_sum",
+    "boolean_sums",
     "assemble",
     "evaluate_sum",
     "evaluate_grids",
+    "sum_grid",
     "sum_values",
 ]
 
@@ -378,7 +380,12 @@ def boolean_sum(
     S2 = np.tensordot(Gu, Bv, axes=(0, 0)).transpose(0, 2, 1)  # (nu, nv, dim)
     BM = np.tensordot(Bu, M, axes=(0, 1))  # (nu, K, dim)
     S3 = np.tensordot(BM, Bv, axes=(1, 0)).transpose(0, 2, 1)  # (nu, nv, dim)
-    N = S1 + S2 - S3
+    return _sum_surface(U, V, S1 + S2 - S3, name)
+
+
+def _sum_surface(U: Direction, V: Direction, N: np.ndarray, name: str) -> BSplineSurface:
+    """The surface of the homogeneous boolean-sum poles ``N`` (the denominators' tensor product
+    are its weights)."""
     su, sv = U.space, V.space
     if U.den is None and V.den is None:
         return BSplineSurface(su.degree, sv.degree, su.knots, sv.knots, N, name=name)
@@ -387,6 +394,41 @@ def boolean_sum(
     W = np.outer(Du, Dv)
     return BSplineSurface(su.degree, sv.degree, su.knots, sv.knots, N / W[..., None], W,
                           name=name)
+
+
+def boolean_sums(
+    Us: Sequence[Direction], Vs: Sequence[Direction], Ms: Sequence[np.ndarray] | np.ndarray,
+    name: str = "surface",
+) -> list[BSplineSurface]:
+    """:func:`boolean_sum` of several pairs of directions (e.g. the quads of one fill): the
+    pairs whose directions have the same spaces and shapes form their poles together, as
+    stacked matrix products."""
+    out: list[BSplineSurface | None] = [None] * len(Us)
+    groups: dict[tuple, list[int]] = {}
+    for q, (U, V, M) in enumerate(zip(Us, Vs, Ms, strict=True)):
+        key = (U.space.key(), V.space.key(), U.curves.shape, V.curves.shape, U.blends.shape,
+               V.blends.shape, np.shape(M))
+        groups.setdefault(key, []).append(q)
+    for g in groups.values():
+        if len(g) == 1:
+            out[g[0]] = boolean_sum(Us[g[0]], Vs[g[0]], Ms[g[0]], name)
+            continue
+        Bu = np.stack([Us[q].blends for q in g]).transpose(0, 2, 1)  # (G, nu, L)
+        Cv = np.stack([Vs[q].curves for q in g])  # (G, L, nv, dim)
+        Bv = np.stack([Vs[q].blends for q in g])  # (G, K, nv)
+        Gu = np.stack([Us[q].curves for q in g])  # (G, K, nu, dim)
+        M = np.stack([np.asarray(Ms[q], dtype=float) for q in g])  # (G, K, L, dim)
+        G, K, nu, d = Gu.shape
+        nv, L = Bv.shape[2], Bu.shape[2]
+        S1 = np.matmul(Bu, Cv.reshape(G, L, nv * d)).reshape(G, nu, nv, d)
+        S2 = np.matmul(Gu.reshape(G, K, nu * d).transpose(0, 2, 1), Bv)
+        BM = np.matmul(Bu, M.transpose(0, 2, 1, 3).reshape(G, L, K * d)).reshape(G, nu, K, d)
+        S3 = np.matmul(BM.transpose(0, 1, 3, 2).reshape(G, nu * d, K), Bv)
+        S2, S3 = (S.reshape(G, nu, d, nv).transpose(0, 1, 3, 2) for S in (S2, S3))
+        N = S1 + S2 - S3
+        for a, q in enumerate(g):
+            out[q] = _sum_surface(Us[q], Vs[q], N[a], name)
+    return out  # type: ignore[return-value]
 
 
 def assemble(
@@ -420,6 +462,21 @@ def sum_values(
         np.einsum("lm,lmd->md", bu, cv)
         + np.einsum("km,kmd->md", bv, gu)
         - np.einsum("km,kld,lm->md", bv, np.asarray(M, dtype=float), bu)
+    )
+
+
+def sum_grid(
+    bu: np.ndarray, cv: np.ndarray, bv: np.ndarray, gu: np.ndarray, M: np.ndarray
+) -> np.ndarray:
+    """The boolean-sum formula (9.37) of several sums on one tensor grid ``u x v``: ``bu (L,
+    mu)`` the u-blends at ``u``, ``cv (Q, L, mv, dim)`` each sum's v-data at ``v``, ``bv (K,
+    mv)`` and ``gu (Q, K, mu, dim)`` likewise, ``M (Q, K, L, dim)``. Returns ``(Q, mu, mv,
+    dim)`` (the grid form of :func:`sum_values`: each product is separable)."""
+    return (
+        np.einsum("li,qljd->qijd", bu, cv)
+        + np.einsum("kj,qkid->qijd", bv, gu)
+        - np.einsum("li,qljd->qijd", bu, np.einsum("qkld,kj->qljd", np.asarray(M, dtype=float),
+                                                     bv))
     )
 
 
@@ -463,6 +520,8 @@ def evaluate_grids(surfaces: Sequence[BSplineSurface], u: np.ndarray, v: np.ndar
         Bu = BSpline.design_matrix(u, S0.knots_u, pu).toarray()
         Bv = BSpline.design_matrix(v, S0.knots_v, pv).toarray()
         src = np.stack([surfaces[q].homogeneous if rational else surfaces[q].poles for q in g])
-        H = np.einsum("ia,gabd,jb->gijd", Bu, src, Bv, optimize=True)
+        G, nu, nv, d = src.shape
+        A = np.matmul(Bu, src.reshape(G, nu, nv * d)).reshape(G, u.size, nv, d)
+        H = np.einsum("jb,gibd->gijd", Bv, A)
         out[g] = H[..., :-1] / H[..., -1:] if rational else H
     return out

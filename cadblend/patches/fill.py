@@ -95,7 +95,7 @@ from ..nurbs import (
     find_span,
 )
 from ..tolerance import model_size
-from .boolean_sum import bernstein_blend, boolean_sum, directions, evaluate_grids, sum_values
+from .boolean_sum import bernstein_blend, boolean_sums, directions, evaluate_grids, sum_grid
 from .function_fit import fit_function
 from .measure import lies_on, project_to_surface
 from .spline_space import SplineSpace, derivative_curve, evaluate_curves, product, spline_from
@@ -1138,12 +1138,12 @@ _QUINTIC = ((1, 1, 1, 0, 0, 0), (0, 0, 0, 1, 1, 1), (0, 0.2, 0.4, 0, 0, 0),
             (0, 0, 0, -0.4, -0.2, 0), (0, 0, 0.05, 0, 0, 0), (0, 0, 0, 0.05, 0, 0))
 
 
-def _hermite_matrix(sets: Sequence[Sequence[BSplineCurve]]) -> np.ndarray:
-    """``M[q][k][l] = sets[q]_l^(k // 2)(k % 2)``: the corner jets read from the six data of one
-    direction of each quad (values, first and second cross derivatives at both ends), from one
-    evaluation of all of them."""
-    D = evaluate_curves([c for s in sets for c in s], np.array([0.0, 1.0]), 2)  # (6 Q, 3, 2, d)
-    return D.reshape(len(sets), 6, 6, D.shape[-1]).transpose(0, 2, 1, 3)
+def _hermite_matrix(jets: np.ndarray) -> np.ndarray:
+    """``M[q][k][l] = data_l^(k // 2)(k % 2)``: the corner jets of the six data of one direction
+    of each quad (values, first and second cross derivatives at both ends), read from their
+    derivative tables ``jets (Q, 6, 3, m, dim)`` at ``m`` parameters from 0 to 1."""
+    E = jets[:, :, :, [0, -1]]  # (Q, 6, 3, 2, dim)
+    return E.reshape(E.shape[0], 6, 6, E.shape[-1]).transpose(0, 2, 1, 3)
 
 
 def _quintic_coons(data: Sequence[tuple[list[BSplineCurve], list[BSplineCurve]]]
@@ -1153,26 +1153,23 @@ def _quintic_coons(data: Sequence[tuple[list[BSplineCurve], list[BSplineCurve]]]
     the cubic one of (9.39)) of every quad ``(c, g)`` of ``data``, each as one exact surface;
     returns them with the largest disagreement of the two readings of the corner jets and their
     largest measured deviation from the formula. The quads are brought into their common spaces
-    together (:func:`directions`) and measured together on a 13 x 13 grid."""
-    cs, gs = [c for c, _ in data], [g for _, g in data]
-    Mcg = _hermite_matrix(cs + gs)
-    Mc, Mg = Mcg[: len(data)], Mcg[len(data) :].transpose(0, 2, 1, 3)
+    together (:func:`directions`) and measured together on a 13 x 13 grid; one evaluation of
+    all data gives both the corner jets and the formula's values."""
+    N = len(data)
+    s = np.linspace(0.0, 1.0, 13)
+    J = evaluate_curves([x for c, g in data for x in c + g], s, 2)  # (12 N, 3, 13, dim)
+    J = J.reshape(N, 12, 3, s.size, J.shape[-1])
+    Mc, Mg = _hermite_matrix(J[:, :6]), _hermite_matrix(J[:, 6:]).transpose(0, 2, 1, 3)
     M = 0.5 * (Mc + Mg)
     mismatch = float(np.max(np.max(np.linalg.norm(Mc - Mg, axis=3), axis=(1, 2)) / np.maximum(
         1.0, np.max(np.linalg.norm(M, axis=3), axis=(1, 2)))))
     Q = _quintic_blends()
-    surfs = [boolean_sum(U, V, Mq) for U, V, Mq in
-             zip(directions(gs, Q, "u"), directions(cs, Q, "v"), M, strict=True)]
-    # the formula on a 13 x 13 grid: blends and data at the 13 parameters, spread on the grid
-    s = np.linspace(0.0, 1.0, 13)
-    iu, iv = np.repeat(np.arange(s.size), s.size), np.tile(np.arange(s.size), s.size)
+    surfs = boolean_sums(directions([g for _, g in data], Q, "u"),
+                         directions([c for c, _ in data], Q, "v"), M)
+    # the formula on the 13 x 13 grid against an independent evaluation of the surfaces
     bs = BSpline.construct_fast(Q[0].space.knots, np.array(_QUINTIC).T, 5)(s).T  # (6, 13)
-    cg = evaluate_curves([x for c, g in data for x in c + g], s)[:, 0]
-    cg = cg.reshape(len(data), 12, s.size, cg.shape[-1])
-    ref = np.stack([sum_values(bs[:, iu], cq[:6, iv], bs[:, iv], cq[6:, iu], Mq)
-                    for cq, Mq in zip(cg, M, strict=True)])
-    grid = evaluate_grids(surfs, s, s).reshape(ref.shape)
-    dev = float(np.max(np.linalg.norm(grid - ref, axis=2)))
+    ref = sum_grid(bs, J[:, :6, 0], bs, J[:, 6:, 0], M)  # (N, 13 u, 13 v, dim)
+    dev = float(np.max(np.linalg.norm(evaluate_grids(surfs, s, s) - ref, axis=3)))
     return surfs, mismatch, dev
 
 
