@@ -48,6 +48,7 @@ __all__ = [
     "assemble",
     "evaluate_sum",
     "evaluate_grids",
+    "same_spaces",
     "sum_grid",
     "sum_values",
 ]
@@ -501,6 +502,17 @@ def evaluate_sum(
     )
 
 
+def same_spaces(surfaces: Sequence[BSplineSurface]) -> dict[tuple, list[int]]:
+    """The indices of the surfaces with the same degrees, rationality and knot vectors, keyed
+    by ``(degree_u, degree_v, is_rational, knots_u bytes, knots_v bytes)`` (the surfaces one
+    basis evaluation serves)."""
+    groups: dict[tuple, list[int]] = {}
+    for q, S in enumerate(surfaces):
+        key = (S.degree_u, S.degree_v, S.is_rational, S.knots_u.tobytes(), S.knots_v.tobytes())
+        groups.setdefault(key, []).append(q)
+    return groups
+
+
 def evaluate_grids(surfaces: Sequence[BSplineSurface], u: np.ndarray, v: np.ndarray
                    ) -> np.ndarray:
     """The points of several clamped surfaces on the same tensor grid ``u x v`` (inside their
@@ -511,11 +523,7 @@ def evaluate_grids(surfaces: Sequence[BSplineSurface], u: np.ndarray, v: np.ndar
     quads of one construction are measured in one pass instead of one evaluation each."""
     u, v = np.asarray(u, dtype=float), np.asarray(v, dtype=float)
     out = np.empty((len(surfaces), u.size, v.size, surfaces[0].dim))
-    groups: dict[tuple, list[int]] = {}
-    for q, S in enumerate(surfaces):
-        key = (S.degree_u, S.degree_v, S.is_rational, S.knots_u.tobytes(), S.knots_v.tobytes())
-        groups.setdefault(key, []).append(q)
-    for (pu, pv, rational, _, _), g in groups.items():
+    for (pu, pv, rational, _, _), g in same_spaces(surfaces).items():
         S0 = surfaces[g[0]]
         Bu = BSpline.design_matrix(u, S0.knots_u, pu).toarray()
         Bv = BSpline.design_matrix(v, S0.knots_v, pv).toarray()
