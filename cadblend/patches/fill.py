@@ -95,7 +95,7 @@ from ..nurbs import (
     find_span,
 )
 from ..tolerance import model_size
-from .boolean_sum import assemble, bernstein_blend, sum_values
+from .boolean_sum import bernstein_blend, boolean_sums, directions, evaluate_grids, sum_grid
 from .function_fit import fit_function
 from .measure import lies_on, project_to_surface
 from .spline_space import (
@@ -1167,34 +1167,39 @@ _QUINTIC = ((1, 1, 1, 0, 0, 0), (0, 0, 0, 1, 1, 1), (0, 0.2, 0.4, 0, 0, 0),
             (0, 0, 0, -0.4, -0.2, 0), (0, 0, 0.05, 0, 0, 0), (0, 0, 0, 0.05, 0, 0))
 
 
-def _hermite_matrix(data: Sequence[BSplineCurve]) -> np.ndarray:
-    """``M[k][l] = data_l^(k // 2)(k % 2)``: the corner jets read from the six data of one
-    direction (values, first and second cross derivatives at both ends)."""
-    D = evaluate_curves(data, np.array([0.0, 1.0]), 2)  # (6, 3, 2, dim)
-    return D.reshape(len(data), 6, D.shape[-1]).transpose(1, 0, 2)
+def _hermite_matrix(jets: np.ndarray) -> np.ndarray:
+    """``M[q][k][l] = data_l^(k // 2)(k % 2)``: the corner jets of the six data of one direction
+    of each quad (values, first and second cross derivatives at both ends), read from their
+    derivative tables ``jets (Q, 6, 3, m, dim)`` at ``m`` parameters from 0 to 1."""
+    E = jets[:, :, :, [0, -1]]  # (Q, 6, 3, 2, dim)
+    return E.reshape(E.shape[0], 6, 6, E.shape[-1]).transpose(0, 2, 1, 3)
 
 
-def _quintic_coons(c: list[BSplineCurve], g: list[BSplineCurve]
-                   ) -> tuple[BSplineSurface, float, float]:
-    """The boolean sum of quintic Hermite interpolation in u (data ``c``: ``S, S_u, S_uu`` at
+def _quintic_coons(data: Sequence[tuple[list[BSplineCurve], list[BSplineCurve]]]
+                   ) -> tuple[list[BSplineSurface], float, float]:
+    """The boolean sums of quintic Hermite interpolation in u (data ``c``: ``S, S_u, S_uu`` at
     ``u = 0, 1``) and in v (data ``g``) (Lakså (9.37) with the quintic Hermite basis in place of
-    the cubic one of (9.39)) as one exact surface; returns it with the largest disagreement of
-    the two readings of the corner jets and its measured deviation from the formula."""
-    Mc, Mg = _hermite_matrix(c), _hermite_matrix(g).transpose(1, 0, 2)
-    M = 0.5 * (Mc + Mg)
-    mismatch = float(np.max(np.linalg.norm(Mc - Mg, axis=2)) / max(
-        1.0, float(np.max(np.linalg.norm(M, axis=2)))))
-    Q = _quintic_blends()
-    surf = assemble(Q, c, Q, g, M)
-    # the formula on a 13 x 13 grid: blends and data at the 13 parameters, spread on the grid
+    the cubic one of (9.39)) of every quad ``(c, g)`` of ``data``, each as one exact surface;
+    returns them with the largest disagreement of the two readings of the corner jets and their
+    largest measured deviation from the formula. The quads are brought into their common spaces
+    together (:func:`directions`) and measured together on a 13 x 13 grid; one evaluation of
+    all data gives both the corner jets and the formula's values."""
+    N = len(data)
     s = np.linspace(0.0, 1.0, 13)
-    iu, iv = np.repeat(np.arange(s.size), s.size), np.tile(np.arange(s.size), s.size)
+    J = evaluate_curves([x for c, g in data for x in c + g], s, 2)  # (12 N, 3, 13, dim)
+    J = J.reshape(N, 12, 3, s.size, J.shape[-1])
+    Mc, Mg = _hermite_matrix(J[:, :6]), _hermite_matrix(J[:, 6:]).transpose(0, 2, 1, 3)
+    M = 0.5 * (Mc + Mg)
+    mismatch = float(np.max(np.max(np.linalg.norm(Mc - Mg, axis=3), axis=(1, 2)) / np.maximum(
+        1.0, np.max(np.linalg.norm(M, axis=3), axis=(1, 2)))))
+    Q = _quintic_blends()
+    surfs = boolean_sums(directions([g for _, g in data], Q, "u"),
+                         directions([c for c, _ in data], Q, "v"), M)
+    # the formula on the 13 x 13 grid against an independent evaluation of the surfaces
     bs = BSpline.construct_fast(Q[0].space.knots, np.array(_QUINTIC).T, 5)(s).T  # (6, 13)
-    cg = evaluate_curves(c + g, s)[:, 0]  # (12, 13, dim)
-    ref = sum_values(bs[:, iu], cg[:6, iv], bs[:, iv], cg[6:, iu], M)
-    dev = float(np.max(np.linalg.norm(surf.evaluate_grid(s, s).reshape(-1, ref.shape[1]) - ref,
-                                      axis=1)))
-    return surf, mismatch, dev
+    ref = sum_grid(bs, J[:, :6, 0], bs, J[:, 6:, 0], M)  # (N, 13 u, 13 v, dim)
+    dev = float(np.max(np.linalg.norm(evaluate_grids(surfs, s, s) - ref, axis=3)))
+    return surfs, mismatch, dev
 
 
 @functools.cache
@@ -1497,10 +1502,7 @@ def fill(
     for e, d, dd in zip(quad_edges, cross, _second_fields(quad_edges, cross), strict=True):
         data.append(([e["c0"].curve, e["c1"].curve, d["c0"], d["c1"], dd["c0"], dd["c1"]],
                      [e["g0"].curve, e["g1"].curve, d["g0"], d["g1"], dd["g0"], dd["g1"]]))
-    built = [_quintic_coons(c, g) for c, g in data]
-    quads = [q for q, _, _ in built]
-    corner_dev = max(cm for _, cm, _ in built)
-    formula_dev = max(dev for _, _, dev in built)
+    quads, corner_dev, formula_dev = _quintic_coons(data)
     shared = [(k, "u1", (k + 1) % N, "v1", "G1") for k in range(N)]
     rep = _measure(quads, sides, C, nC, order, mismatch, size)
     exact = formula_dev <= tolerance.current().exact * size and corner_dev <= _CORNER_ROUNDOFF
