@@ -5,13 +5,13 @@ from __future__ import annotations
 import numpy as np
 
 from cadblend.nurbs import BSplineCurve
+from cadblend.nurbs.stacked import evaluate_grids
 from cadblend.patches.boolean_sum import (
     bernstein_blend,
     boolean_sum,
     boolean_sums,
     direction,
     directions,
-    evaluate_grids,
     sum_grid,
     sum_values,
 )

@@ -23,6 +23,7 @@ Modules:
   :class:`BSplineSurface`, :class:`PatchSet`.
 * :mod:`~cadblend.nurbs.fidelity`: :class:`Fidelity`.
 * :mod:`~cadblend.nurbs.evaluator`: the power-form tables and kernels behind ``evaluate``.
+* :mod:`~cadblend.nurbs.stacked`: several curves or surfaces of one space evaluated at once.
 
 This package never imports OCP.
 """

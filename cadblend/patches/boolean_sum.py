@@ -32,7 +32,8 @@ from scipy.interpolate import BSpline
 from .. import tolerance
 from ..errors import ExactnessError, GeometryError, InputError
 from ..nurbs import BSplineCurve, BSplineSurface
-from .spline_space import SplineSpace, evaluate_curves, product, union
+from ..nurbs.stacked import evaluate_curves
+from .spline_space import SplineSpace, product, union
 
 __all__ = [
     "Blend",
@@ -47,8 +48,6 @@ __all__ = [
     "boolean_sums",
     "assemble",
     "evaluate_sum",
-    "evaluate_grids",
-    "same_spaces",
     "sum_grid",
     "sum_values",
 ]
@@ -502,34 +501,3 @@ def evaluate_sum(
     )
 
 
-def same_spaces(surfaces: Sequence[BSplineSurface]) -> dict[tuple, list[int]]:
-    """The indices of the surfaces with the same degrees, rationality and knot vectors, keyed
-    by ``(degree_u, degree_v, is_rational, knots_u bytes, knots_v bytes)`` (the surfaces one
-    basis evaluation serves)."""
-    groups: dict[tuple, list[int]] = {}
-    for q, S in enumerate(surfaces):
-        key = (S.degree_u, S.degree_v, S.is_rational, S.knots_u.tobytes(), S.knots_v.tobytes())
-        groups.setdefault(key, []).append(q)
-    return groups
-
-
-def evaluate_grids(surfaces: Sequence[BSplineSurface], u: np.ndarray, v: np.ndarray
-                   ) -> np.ndarray:
-    """The points of several clamped surfaces on the same tensor grid ``u x v`` (inside their
-    domains): ``(len(surfaces), len(u), len(v), dim)``.
-
-    Surfaces of the same degrees and knot vectors share the two basis matrices and one
-    contraction of their stacked (homogeneous) poles (Piegl & Tiller (1997) A3.5, A4.3), so the
-    quads of one construction are measured in one pass instead of one evaluation each."""
-    u, v = np.asarray(u, dtype=float), np.asarray(v, dtype=float)
-    out = np.empty((len(surfaces), u.size, v.size, surfaces[0].dim))
-    for (pu, pv, rational, _, _), g in same_spaces(surfaces).items():
-        S0 = surfaces[g[0]]
-        Bu = BSpline.design_matrix(u, S0.knots_u, pu).toarray()
-        Bv = BSpline.design_matrix(v, S0.knots_v, pv).toarray()
-        src = np.stack([surfaces[q].homogeneous if rational else surfaces[q].poles for q in g])
-        G, nu, nv, d = src.shape
-        A = np.matmul(Bu, src.reshape(G, nu, nv * d)).reshape(G, u.size, nv, d)
-        H = np.einsum("jb,gibd->gijd", Bv, A)
-        out[g] = H[..., :-1] / H[..., -1:] if rational else H
-    return out

@@ -90,18 +90,15 @@ from ..nurbs import (
     BSplineSurface,
     Fidelity,
     PatchSet,
-    _rational_derivs_2d,
-    basis_derivatives,
-    find_span,
 )
+from ..nurbs.stacked import evaluate_curves, evaluate_grids, stacked_derivatives
 from ..tolerance import model_size
-from .boolean_sum import bernstein_blend, boolean_sums, directions, evaluate_grids, sum_grid
+from .boolean_sum import bernstein_blend, boolean_sums, directions, sum_grid
 from .function_fit import fit_function
 from .measure import lies_on, project_to_surface
 from .spline_space import (
     SplineSpace,
     derivative_curve,
-    evaluate_curves,
     product,
     spline_from,
     union,
@@ -1289,41 +1286,6 @@ def _orient_normals(sides: list[_Side]) -> None:
 # ------------------------------------------------------------------------------------------------
 
 
-def _stacked_derivatives(surfaces: Sequence[BSplineSurface], u: np.ndarray, v: np.ndarray
-                         ) -> np.ndarray:
-    """The derivative tables ``D[i, j] = d^(i+j) S / du^i dv^j`` (``i, j <= 2``, those with
-    ``i + j > 2`` left out) of several surfaces, surface ``q`` at its own parameters ``(u[q],
-    v[q])`` (clipped to its domain): ``(3, 3, len(surfaces) * m, 3)``, surface after surface.
-
-    Surfaces with the same degrees and knots share one basis evaluation and one contraction of
-    their stacked local poles (Piegl & Tiller A3.6, A4.4), so the quads of a fill (and
-    neighbours alike) are measured in one pass instead of one evaluation each."""
-    u, v = np.atleast_2d(u), np.atleast_2d(v)
-    m = u.shape[1]
-    D = np.empty((3, 3, len(surfaces) * m, 3))
-    groups: dict[tuple, list[int]] = {}
-    for q, S in enumerate(surfaces):
-        key = (S.degree_u, S.degree_v, S.is_rational, S.knots_u.tobytes(), S.knots_v.tobytes())
-        groups.setdefault(key, []).append(q)
-    for (pu, pv, rational, _, _), g in groups.items():
-        S0 = surfaces[g[0]]
-        (u0, u1), (v0, v1) = S0.domain
-        uu, vv = np.clip(u[g], u0, u1).ravel(), np.clip(v[g], v0, v1).ravel()
-        su = find_span(S0.knots_u, pu, S0.nu, uu)
-        sv = find_span(S0.knots_v, pv, S0.nv, vv)
-        Nu = basis_derivatives(S0.knots_u, pu, su, uu, 2)  # (3, G m, pu + 1)
-        Nv = basis_derivatives(S0.knots_v, pv, sv, vv, 2)
-        src = np.stack([surfaces[q].homogeneous if rational else surfaces[q].poles for q in g])
-        qi = np.repeat(np.arange(len(g)), m)
-        iu = su[:, None] - pu + np.arange(pu + 1)
-        iv = sv[:, None] - pv + np.arange(pv + 1)
-        local = src[qi[:, None, None], iu[:, :, None], iv[:, None, :]]  # (G m, pu+1, pv+1, d)
-        A = np.einsum("kmjd,lmj->klmd", np.einsum("kmi,mijd->kmjd", Nu, local), Nv)
-        rows = (np.asarray(g)[:, None] * m + np.arange(m)).ravel()
-        D[:, :, rows] = _rational_derivs_2d(A, 2) if rational else A
-    return D
-
-
 def _normal_curvatures(X: np.ndarray, H: np.ndarray) -> np.ndarray:
     return np.einsum("mi,mij,mj->m", X, H, X)
 
@@ -1338,7 +1300,7 @@ def _measure(quads, sides, C, nC, order, mismatch, size) -> FillReport:
     z, o = np.zeros_like(t), np.ones_like(t)
     # per quad, its edges v = 0, u = 0, u = 1, v = 1 (in that order, m points each)
     uq, vq = np.concatenate([t, z, o, t]), np.concatenate([z, t, t, o])
-    D = _stacked_derivatives(quads, np.tile(uq, (N, 1)), np.tile(vq, (N, 1)))
+    D = stacked_derivatives(quads, np.tile(uq, (N, 1)), np.tile(vq, (N, 1)))
     nQ, HQ = _forms(D)
     P, Sv = D[0, 0].reshape(N, 4, m, 3), D[0, 1].reshape(N, 4, m, 3)
     nQ, HQ = nQ.reshape(N, 4, m, 3), HQ.reshape(N, 4, m, 3, 3)
@@ -1348,7 +1310,7 @@ def _measure(quads, sides, C, nC, order, mismatch, size) -> FillReport:
     # (reversed), at the curve parameters _side_measure_t()
     ts = _side_measure_t()
     st = [_params_at(side, ts) for side in sides]
-    DF = _stacked_derivatives([side.F for side in sides], np.stack([x[0] for x in st]),
+    DF = stacked_derivatives([side.F for side in sides], np.stack([x[0] for x in st]),
                               np.stack([x[1] for x in st]))
     nF, HF = _forms(DF)
     sign = np.repeat([side.sign for side in sides], ts.size)

@@ -12,8 +12,7 @@ vector on ``[0, 1]``), and what the constructions do with it:
   space, by interpolation at the Greville abscissae. The collocation matrix is non-singular
   there (Schoenberg–Whitney), so a member of the space is reproduced to round-off (Lakså (2022)
   §6.2; Piegl & Tiller, *The NURBS Book* (1997) §9.2);
-* evaluation of many splines of one space at once (:meth:`SplineSpace.evaluate_many`), and of
-  many curves at the same parameters (:func:`evaluate_curves`).
+* evaluation of many splines of one space at once (:meth:`SplineSpace.evaluate_many`).
 """
 
 from __future__ import annotations
@@ -39,7 +38,6 @@ __all__ = [
     "clamped_knots",
     "merge_knots",
     "derivative_curve",
-    "evaluate_curves",
 ]
 
 _KNOT_MERGE = 1e-12  # knot values of different factors closer than this (on [0, 1]) coincide
@@ -356,26 +354,3 @@ def derivative_curve(c: BSplineCurve) -> BSplineCurve:
     return BSplineCurve(p - 1, k[1:-1], d)
 
 
-def evaluate_curves(curves: Sequence[BSplineCurve], t: np.ndarray, n: int = 0) -> np.ndarray:
-    """Points and derivatives up to order ``n`` of several curves of one dimension at the same
-    parameters (inside their domains): ``(len(curves), n + 1, len(t), dim)``.
-
-    The clamped non-rational curves of one degree and knot vector are evaluated together, as
-    one vector-valued spline in scipy's compiled de Boor evaluation (the derivatives by its
-    ``nu`` argument); the points are those of :meth:`BSplineCurve.evaluate`. Rational, periodic
-    and other curves go through their own :meth:`BSplineCurve.derivatives`."""
-    t = np.asarray(t, dtype=float)
-    out = np.empty((len(curves), n + 1, t.size, curves[0].dim))
-    groups: dict[tuple[int, bytes], list[int]] = {}
-    for i, c in enumerate(curves):
-        if c.is_rational or c.periodic or not c.knots[c.n - 1] < c.knots[c.n]:
-            out[i] = c.evaluate(t)[None] if n == 0 else c.derivatives(t, n)
-        else:
-            groups.setdefault((c.degree, c.knots.tobytes()), []).append(i)
-    for idx in groups.values():
-        c = curves[idx[0]]
-        P = np.concatenate([curves[i].poles for i in idx], axis=1)  # (poles, len(idx) * dim)
-        b = BSpline.construct_fast(c.knots, P, c.degree)
-        V = np.stack([b(t, k) for k in range(n + 1)])  # (n + 1, len(t), len(idx) * dim)
-        out[idx] = V.reshape(n + 1, t.size, len(idx), -1).transpose(2, 0, 1, 3)
-    return out
