@@ -95,7 +95,7 @@ from ..nurbs.stacked import evaluate_curves, evaluate_grids, stacked_derivatives
 from ..tolerance import model_size
 from .boolean_sum import bernstein_blend, boolean_sums, directions, sum_grid
 from .function_fit import fit_function
-from .measure import lies_on, project_to_surface
+from .measure import lie_on, project_to_surface, project_to_surfaces
 from .spline_space import (
     SplineSpace,
     derivative_curve,
@@ -1221,20 +1221,36 @@ def _halves(c: BSplineCurve) -> tuple[BSplineCurve, BSplineCurve]:
 def _read_sides(curves: list[BSplineCurve], surfaces: list[BSplineSurface],
                 order: list[tuple[int, bool]], tol: float) -> list[_Side]:
     """The loop members on [0, 1] with their neighbours; checks that each neighbour touches its
-    curve."""
-    sides = []
+    curve. All sides are projected on their neighbours at once: the samples ``_T`` from sample
+    grids, then every parameter set of ``_PARAM_SETS`` by Newton from them; the neighbours'
+    frames at ``_FRAME_SETS`` follow in one evaluation."""
+    cs, Fs = [], []
     for i, flip in order:
         c = curves[i].reparametrize(0.0, 1.0)
-        c = c.reversed() if flip else c
-        F = surfaces[i]
-        s, w = lies_on(c, F, _T, tol, f"neighbour {i} does not touch boundary curve {i}",
-                       "pass the face whose edge this curve is, in the order of the curves")
-        side = _Side(i, c, F, s, w)
-        # the midpoint is a sample (_fill_normals asks for it before the loop is oriented);
-        # the other sets follow in one projection when they are first asked for
-        mid = _T.size // 2  # _T has an odd number of samples: the middle one is 0.5
-        _store_sets(side, [_T[mid:mid + 1]], s[mid:mid + 1], w[mid:mid + 1])
-        sides.append(side)
+        cs.append(c.reversed() if flip else c)
+        Fs.append(surfaces[i])
+    s, w = lie_on(cs, Fs, _T, tol, [f"neighbour {i} does not touch boundary curve {i}"
+                                    for i, _ in order],
+                  "pass the face whose edge this curve is, in the order of the curves")
+    sides = [_Side(i, c, F, si, wi)
+             for (i, _), c, F, si, wi in zip(order, cs, Fs, s, w, strict=True)]
+    tt = np.concatenate(_PARAM_SETS)
+    guess = (np.stack([np.interp(tt, _T, x.s) for x in sides]),
+             np.stack([np.interp(tt, _T, x.w) for x in sides]))
+    su, sw, _ = project_to_surfaces(Fs, np.stack([c.curve.evaluate(tt) for c in sides]), guess)
+    for side, a, b in zip(sides, su, sw, strict=True):
+        _store_sets(side, _PARAM_SETS, a, b)
+    ft = np.concatenate(_FRAME_SETS)
+    u = np.stack([np.concatenate([side.params[x.tobytes()][0] for x in _FRAME_SETS])
+                  for side in sides])
+    v = np.stack([np.concatenate([side.params[x.tobytes()][1] for x in _FRAME_SETS])
+                  for side in sides])
+    n, H = _forms(stacked_derivatives(Fs, u, v, 2))
+    n, H = n.reshape(len(sides), ft.size, 3), H.reshape(len(sides), ft.size, 3, 3)
+    cuts = np.cumsum([x.size for x in _FRAME_SETS])[:-1]
+    for side, ns, Hs in zip(sides, n, H, strict=True):
+        for x, nx, Hx in zip(_FRAME_SETS, np.split(ns, cuts), np.split(Hs, cuts), strict=True):
+            side.jets[x.tobytes()] = (nx, Hx)
     return sides
 
 

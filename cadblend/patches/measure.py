@@ -23,6 +23,7 @@ import numpy as np
 from .._inputs import as_surface
 from ..errors import CompatibilityError, GeometryError, InputError
 from ..nurbs import BSplineCurve, BSplineSurface
+from ..nurbs.stacked import stacked_derivatives
 from .spline_space import SplineSpace
 
 __all__ = [
@@ -34,7 +35,9 @@ __all__ = [
     "patch_deviation",
     "family_deviation",
     "project_to_surface",
+    "project_to_surfaces",
     "lies_on",
+    "lie_on",
     "unit_normals",
     "angles_deg",
     "edge_normal_angles",
@@ -243,32 +246,17 @@ def _grid_start(surface: BSplineSurface, p: np.ndarray) -> tuple[np.ndarray, np.
 _NB = np.arange(-1, 2)
 
 
-def project_to_surface(
-    surface: BSplineSurface, points: np.ndarray, guess: tuple[np.ndarray, np.ndarray] | None = None
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Closest points on a surface (vectorised Newton on ``|S(u, v) - p|^2``, clamped to the
-    domain, started from the nearest point of a sample grid or from ``guess``).
-
-    Returns:
-        ``(u, v, distance)``, arrays of the number of points.
-    """
-    p = np.asarray(points, dtype=float).reshape(-1, surface.dim)
-    (u0, u1), (v0, v1) = surface.domain
-    if guess is None:
-        u, v = _grid_start(surface, p)
-    else:
-        u, v = (np.asarray(g, dtype=float).copy() for g in guess)
-    span = max(u1 - u0, v1 - v0)
-    done = 1e-15 * span
+def _newton(derivs: Callable[[np.ndarray, np.ndarray], np.ndarray], p: np.ndarray,
+            u: np.ndarray, v: np.ndarray, bounds: tuple[Any, Any, Any, Any], done: Any
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """Vectorised Newton on ``|S(u, v) - p|^2`` (Gauss-Newton where the Hessian is not positive
+    definite), clamped to the domain ``bounds = (u0, u1, v0, v1)`` (scalars or per point);
+    ``derivs(u, v)`` gives the derivative table ``D[k, l]`` (``k + l <= 2``) at the points;
+    stops when every step is below ``done`` (scalar or per point) or is foreseen to be."""
+    u0, u1, v0, v1 = bounds
     last = None
-    # a few points (one edge's samples): the basis functions are cheaper than building the
-    # power tables of the nine partial derivatives
-    few = p.shape[0] <= _FEW_POINTS
     for _ in range(40):
-        if few:
-            D = surface.reference_derivatives(np.clip(u, u0, u1), np.clip(v, v0, v1), 2, 2)
-        else:
-            D = surface.derivatives(u, v, 2)
+        D = derivs(u, v)
         r = D[0, 0] - p
         Su, Sv = D[1, 0], D[0, 1]
         g1, g2 = np.sum(r * Su, 1), np.sum(r * Sv, 1)
@@ -289,18 +277,80 @@ def project_to_surface(
         vn = np.clip(v + dv, v0, v1)
         step = np.maximum(np.abs(un - u), np.abs(vn - v))
         u, v = un, vn
-        if float(np.max(step)) <= done:
+        if np.all(step <= done):
             break
         # the next step, foreseen from the contraction of this one against the last (an upper
         # bound for Newton's quadratic convergence, exact for a linear one): below the
         # threshold everywhere, the iterate is already converged to round-off
         if last is not None:
             ratio = step / np.maximum(np.maximum(last, step), 1e-300)
-            if float(np.max(ratio)) <= 0.1 and float(np.max(step * ratio)) <= 0.5 * done:
+            if float(np.max(ratio)) <= 0.1 and np.all(step * ratio <= 0.5 * done):
                 break
         last = step
+    return u, v
+
+
+def project_to_surface(
+    surface: BSplineSurface, points: np.ndarray, guess: tuple[np.ndarray, np.ndarray] | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Closest points on a surface (vectorised Newton on ``|S(u, v) - p|^2``, clamped to the
+    domain, started from the nearest point of a sample grid or from ``guess``).
+
+    Returns:
+        ``(u, v, distance)``, arrays of the number of points.
+    """
+    p = np.asarray(points, dtype=float).reshape(-1, surface.dim)
+    (u0, u1), (v0, v1) = surface.domain
+    if guess is None:
+        u, v = _grid_start(surface, p)
+    else:
+        u, v = (np.asarray(g, dtype=float).copy() for g in guess)
+    # a few points (one edge's samples): the basis functions are cheaper than building the
+    # power tables of the nine partial derivatives
+    few = p.shape[0] <= _FEW_POINTS
+
+    def derivs(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        if few:
+            return surface.reference_derivatives(np.clip(u, u0, u1), np.clip(v, v0, v1), 2, 2)
+        return surface.derivatives(u, v, 2)
+
+    u, v = _newton(derivs, p, u, v, (u0, u1, v0, v1), 1e-15 * max(u1 - u0, v1 - v0))
     dist = np.linalg.norm(surface.evaluate(u, v) - p, axis=1)
     return u, v, dist
+
+
+def project_to_surfaces(
+    surfaces: Sequence[BSplineSurface], points: np.ndarray,
+    guess: tuple[np.ndarray, np.ndarray] | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`project_to_surface` of the points ``points[q]`` on ``surfaces[q]`` for several
+    surfaces at once (``points``: ``(len(surfaces), m, dim)``; ``guess``: two ``(len(surfaces),
+    m)`` arrays): one Newton iteration for all of them, each step one stacked evaluation of the
+    surfaces that share their spaces (:func:`~cadblend.nurbs.stacked.stacked_derivatives`).
+
+    Returns:
+        ``(u, v, distance)``, arrays ``(len(surfaces), m)``.
+    """
+    Q = len(surfaces)
+    p = np.asarray(points, dtype=float)
+    m = p.shape[1]
+    if guess is None:
+        starts = [_grid_start(S, P) for S, P in zip(surfaces, p, strict=True)]
+        u, v = np.stack([x[0] for x in starts]), np.stack([x[1] for x in starts])
+    else:
+        u, v = (np.asarray(g, dtype=float).reshape(Q, m) for g in guess)
+    dom = np.array([[*S.domain[0], *S.domain[1]] for S in surfaces])  # (Q, 4)
+    bounds = tuple(np.repeat(dom[:, i], m) for i in range(4))
+    done = np.repeat(1e-15 * np.maximum(dom[:, 1] - dom[:, 0], dom[:, 3] - dom[:, 2]), m)
+
+    def derivs(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return stacked_derivatives(surfaces, u.reshape(Q, m), v.reshape(Q, m), 2)
+
+    pf = p.reshape(Q * m, -1)
+    u, v = _newton(derivs, pf, u.ravel(), v.ravel(), bounds, done)
+    u, v = u.reshape(Q, m), v.reshape(Q, m)
+    dist = np.linalg.norm(stacked_derivatives(surfaces, u, v, 0)[0, 0] - pf, axis=1)
+    return u, v, dist.reshape(Q, m)
 
 
 def lies_on(
@@ -316,13 +366,31 @@ def lies_on(
     """
     pts = curve.evaluate(t)
     u, v, dist = project_to_surface(surface, pts)
+    _check_on(pts, dist, tol, what, hint)
+    return u, v
+
+
+def lie_on(
+    curves: Sequence[BSplineCurve], surfaces: Sequence[BSplineSurface], t: np.ndarray,
+    tol: float, whats: Sequence[str], hint: str,
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`lies_on` for several curves, each on its own surface, in one projection
+    (:func:`project_to_surfaces`): ``(u, v)`` arrays ``(len(curves), len(t))``; ``whats[q]``
+    starts the message of curve ``q``."""
+    pts = np.stack([c.evaluate(t) for c in curves])
+    u, v, dist = project_to_surfaces(surfaces, pts)
+    for P, d, what in zip(pts, dist, whats, strict=True):
+        _check_on(P, d, tol, what, hint)
+    return u, v
+
+
+def _check_on(pts: np.ndarray, dist: np.ndarray, tol: float, what: str, hint: str) -> None:
     k = int(np.argmax(dist))
     if dist[k] > tol:
         raise CompatibilityError(
             f"{what}: it is {dist[k]:.3g} away near {np.round(pts[k], 6).tolist()} "
             f"(tolerance {tol:.3g}); {hint}"
         )
-    return u, v
 
 
 def unit_normals(surface: BSplineSurface, u: np.ndarray, v: np.ndarray) -> np.ndarray:
