@@ -270,3 +270,34 @@ def test_parameter_sets_are_symmetric():
 
     for x, perm in zip(fill_module._PARAM_SETS, fill_module._MIRRORS, strict=True):
         assert np.max(np.abs(x[perm] - (1.0 - x))) <= 1e-15
+
+
+def test_projection_onto_several_surfaces_matches_one_at_a_time():
+    """``project_to_surfaces`` (one Newton for all neighbours, stacked evaluations) finds the
+    closest points ``project_to_surface`` finds, for surfaces of different spaces (a rational
+    sphere piece, a bicubic bump, and another sphere piece sharing the first one's space)."""
+    from cadblend.patches.measure import project_to_surface, project_to_surfaces
+
+    rng = np.random.default_rng(5)
+    u = np.linspace(0, 1, 4)
+    bump = cb.BSplineSurface(3, 3, [0] * 4 + [1] * 4, [0] * 4 + [1] * 4,
+                             np.stack([*np.meshgrid(u, u, indexing="ij"),
+                                       0.2 * rng.standard_normal((4, 4))], axis=2))
+    w = np.sqrt(0.5)
+    arc = np.array([[1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
+    poles = np.stack([arc, arc + [0, 0, 1]], axis=1)
+    cyl = cb.BSplineSurface(2, 1, [0, 0, 0, 1, 1, 1], [0, 0, 1, 1], poles,
+                            np.array([[1, 1], [w, w], [1, 1]]))
+    cyl2 = cb.BSplineSurface(2, 1, [0, 0, 0, 1, 1, 1], [0, 0, 1, 1], 2.0 * poles,
+                             np.array([[1, 1], [w, w], [1, 1]]))
+    surfaces = [cyl, bump, cyl2]
+    s = rng.uniform(0.05, 0.95, (3, 17, 2))
+    pts = np.stack([S.evaluate(x[:, 0], x[:, 1]) + 0.01 * rng.standard_normal((17, 3))
+                    for S, x in zip(surfaces, s, strict=True)])
+    U, V, D = project_to_surfaces(surfaces, pts)
+    for q, S in enumerate(surfaces):
+        u1, v1, d1 = project_to_surface(S, pts[q])
+        assert np.max(np.abs(U[q] - u1)) <= 1e-12 and np.max(np.abs(V[q] - v1)) <= 1e-12
+        assert np.max(np.abs(D[q] - d1)) <= 1e-14
+    U2, V2, _ = project_to_surfaces(surfaces, pts, (U + 1e-4, V - 1e-4))
+    assert np.max(np.abs(U2 - U)) <= 1e-12 and np.max(np.abs(V2 - V)) <= 1e-12
