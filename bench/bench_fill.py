@@ -21,7 +21,8 @@ distance divided by the cap height is the *interior deviation*. Across cadblend'
 one face and has none. OCC's projection is accurate to about 1e-11 in distance and 2e-8 rad in
 the normal it evaluates there, which bounds what it can see of cadblend's fill; the row "own
 report" gives cadblend's measurement by exact evaluation (the quads' edges are the boundary
-curves' halves). Times are the best of three calls (the 2-core machine is shared); ratios
+curves' halves). Times are the best of five calls (the 2-core machine is shared), each on the
+hole turned by another angle about z (new poles, the same cap: no cache can serve a repeat); ratios
 are cadblend / OCCT G1.
 
     python bench/bench_fill.py [--n 3 4 5 6]
@@ -40,11 +41,13 @@ import numpy as np  # noqa: E402
 
 Z0 = 0.5
 CAP = 1.0 - Z0
+TIMED = 5  # timed calls per method and N, each on a hole of its own
 
 
-def occ_sphere_hole(n: int, z0: float = Z0) -> tuple[list, list]:
+def occ_sphere_hole(n: int, z0: float = Z0, turn: float = 0.0) -> tuple[list, list]:
     """The N top arcs (``TopoDS_Edge``, with their pcurves on the faces) and the N sphere
-    segments (``TopoDS_Face``) around the hole above ``z = z0`` in the unit sphere."""
+    segments (``TopoDS_Face``) around the hole above ``z = z0`` in the unit sphere, the
+    segments turned by ``turn`` (radians) about z (the same hole, other poles)."""
     from OCP.BRep import BRep_Tool
     from OCP.BRepAdaptor import BRepAdaptor_Curve
     from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
@@ -61,7 +64,7 @@ def occ_sphere_hole(n: int, z0: float = Z0) -> tuple[list, list]:
         seg = BRepPrimAPI_MakeSphere(gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)), 1.0,
                                      -math.pi / 2, math.asin(z0), 2 * math.pi / n).Shape()
         tr = gp_Trsf()
-        tr.SetRotation(gp_Ax1(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)), 2 * math.pi * i / n)
+        tr.SetRotation(gp_Ax1(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)), 2 * math.pi * i / n + turn)
         seg = BRepBuilderAPI_Transform(seg, tr, True).Shape()
         face = compat.as_face(TopExp_Explorer(seg, TopAbs_FACE).Current())
         ex = TopExp_Explorer(face, TopAbs_EDGE)
@@ -112,10 +115,12 @@ def cadblend_fill(edges, faces):
     return ps, dt, rep
 
 
-def best_of(run, k: int = 3):
+def best_of(run, holes):
+    """The fastest of ``run(edges, faces)`` over the holes (each call gets a hole it has not
+    seen: nothing either method keeps between calls can make a repeated input faster)."""
     best = None
-    for _ in range(k):
-        out = run()
+    for edges, faces in holes:
+        out = run(edges, faces)
         if best is None or out[1] < best[1]:
             best = out
     return best
@@ -216,12 +221,13 @@ def main(argv: list[str] | None = None) -> None:
     print("-" * len(head))
     summary = []
     for n in args.n:
-        edges, faces = occ_sphere_hole(n)
-        cadblend_fill(edges, faces)  # first call pays the imports
+        cadblend_fill(*occ_sphere_hole(n, turn=0.5))  # the first call pays the imports
+        # each timed call gets the hole turned by another angle about z (the same cap)
+        holes = [occ_sphere_hole(n, turn=0.1 * (k + 1)) for k in range(TIMED)]
         rows = {}
         for order in ("C0", "G1", "G2"):
             try:
-                fs, dt = best_of(lambda o=order, e=edges, f=faces: occt_fill(e, f, o))
+                fs, dt = best_of(lambda e, f, o=order: occt_fill(e, f, o), holes)
             except Exception as exc:  # OCCT refuses G2
                 print(f"{n:>2} {'OCCT ' + order:<14} refused: {type(exc).__name__}: {exc}")
                 continue
@@ -229,7 +235,7 @@ def main(argv: list[str] | None = None) -> None:
             rows[order] = (m, dt)
             print(f"{n:>2} {'OCCT ' + order:<14} {m['gap']:9.2e} {m['angle']:10.2e} "
                   f"{'-':>11} {m['dev']:9.2e} {shape_of(fs):<34} {dt * 1e3:7.1f}")
-        ps, dt, rep = best_of(lambda e=edges, f=faces: cadblend_fill(e, f))
+        ps, dt, rep = best_of(cadblend_fill, holes)
         occ_faces = [cb.occ.to_face(q) for q in ps]
         m = measure(occ_faces)
         seams = seam_angle(ps)
