@@ -91,7 +91,8 @@ from ..nurbs import (
     Fidelity,
     PatchSet,
 )
-from ..nurbs.stacked import evaluate_curves, evaluate_grids, stacked_derivatives
+from ..nurbs.spline import _rational_derivs_2d
+from ..nurbs.stacked import evaluate_curves, evaluate_grids, same_spaces, stacked_derivatives
 from ..tolerance import model_size
 from .boolean_sum import bernstein_blend, boolean_sums, directions, sum_grid
 from .function_fit import fit_function
@@ -1313,10 +1314,29 @@ def _measure(quads, sides, C, nC, order, mismatch, size) -> FillReport:
     N = len(quads)
     t = _measure_t()
     m = t.size
-    z, o = np.zeros_like(t), np.ones_like(t)
-    # per quad, its edges v = 0, u = 0, u = 1, v = 1 (in that order, m points each)
-    uq, vq = np.concatenate([t, z, o, t]), np.concatenate([z, t, t, o])
-    D = stacked_derivatives(quads, np.tile(uq, (N, 1)), np.tile(vq, (N, 1)))
+    # per quad, its edges v = 0, u = 0, u = 1, v = 1 (in that order, m points each): the quads
+    # of one space share the dense basis tables at t and at the ends 0, 1 (Piegl & Tiller A3.6,
+    # on iso-lines), one contraction per direction; rational ones by the quotient rule (A4.4)
+    x = np.concatenate([t, [0.0, 1.0]])
+    A = np.empty((3, 3, N, 4, m, quads[0].dim + 1))
+    rational = [q.is_rational for q in quads]
+    for (pu, pv, _, _, _), g in same_spaces(quads).items():
+        S0 = quads[g[0]]
+        Bu, Bv = (np.stack([BSpline.construct_fast(kn, np.eye(n), p)(x, k) for k in range(3)])
+                  for kn, n, p in ((S0.knots_u, S0.nu, pu), (S0.knots_v, S0.nv, pv)))
+        src = np.stack([quads[q].homogeneous for q in g])  # (G, nu, nv, 4)
+        G, nu, nv, d = src.shape
+        # edges v = 0, 1: (G, nu, d, l, e) at the ends in v, then t in u
+        Y = (src.transpose(0, 1, 3, 2) @ Bv[:, m:].reshape(6, nv).T)
+        Au = (Bu[:, :m].reshape(3 * m, nu) @ Y.reshape(G, nu, d * 6)).reshape(G, 3, m, d, 3, 2)
+        Au = Au.transpose(1, 4, 0, 5, 2, 3)  # (k, l, G, e, m, d)
+        # edges u = 0, 1: the ends in u, then t in v
+        Z = (Bu[:, m:].reshape(6, nu) @ src.reshape(G, nu, nv * d)).reshape(G, 6, nv, d)
+        Av = (Bv[:, :m].reshape(3 * m, nv)[None, None] @ Z[:, :, None]).reshape(G, 3, 2, 3, m, d)
+        Av = Av.transpose(1, 3, 0, 2, 4, 5)  # (k, l, G, e, m, d)
+        A[:, :, g] = np.stack([Au[:, :, :, 0], Av[:, :, :, 0], Av[:, :, :, 1], Au[:, :, :, 1]], 3)
+    A = A.reshape(3, 3, N * 4 * m, -1)
+    D = _rational_derivs_2d(A, 2) if any(rational) else A[..., :-1]
     nQ, HQ = _forms(D)
     P, Sv = D[0, 0].reshape(N, 4, m, 3), D[0, 1].reshape(N, 4, m, 3)
     nQ, HQ = nQ.reshape(N, 4, m, 3), HQ.reshape(N, 4, m, 3, 3)
