@@ -276,14 +276,14 @@ def _forms(D: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     if np.any(ln <= 1e-300):
         raise GeometryError("a neighbour surface is degenerate (zero normal) along the boundary")
     n = n / ln[:, None]
-    J = np.stack([Fu, Fv], axis=2)  # (m, 3, 2)
-    G = np.einsum("mki,mkj->mij", J, J)
-    P = np.linalg.solve(G, J.transpose(0, 2, 1))  # (m, 2, 3)
-    L = np.empty((n.shape[0], 2, 2))
-    L[:, 0, 0] = np.sum(n * D[2, 0], 1)
-    L[:, 0, 1] = L[:, 1, 0] = np.sum(n * D[1, 1], 1)
-    L[:, 1, 1] = np.sum(n * D[0, 2], 1)
-    return n, np.einsum("mia,mij,mjb->mab", P, L, P)
+    # the rows P0, P1 of P = (J^T J)^-1 J^T, J = [F_u F_v], from the first fundamental form
+    E, F, G = (np.einsum("md,md->m", a, b) for a, b in ((Fu, Fu), (Fu, Fv), (Fv, Fv)))
+    det = (E * G - F * F)[:, None]
+    P0 = (G[:, None] * Fu - F[:, None] * Fv) / det
+    P1 = (E[:, None] * Fv - F[:, None] * Fu) / det
+    L00, L01, L11 = (np.einsum("md,md->m", n, x)[:, None] for x in (D[2, 0], D[1, 1], D[0, 2]))
+    Q0, Q1 = L00 * P0 + L01 * P1, L01 * P0 + L11 * P1  # L P
+    return n, P0[:, :, None] * Q0[:, None] + P1[:, :, None] * Q1[:, None]
 
 
 @dataclasses.dataclass
