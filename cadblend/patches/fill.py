@@ -675,10 +675,10 @@ class _Reference:
         self.inverse = [make_interp_spline(psi[j], tt, k=5) for j in range(N)]
         self.angles = Phi
 
-    def boundary(self, j: np.ndarray, t: np.ndarray) -> np.ndarray:
-        """Domain points of sides ``j[i]`` at curve parameters ``t[i]``."""
-        L, psi = self._polar(t)[np.arange(t.size), j].T
-        return L[:, None] * np.stack([np.cos(psi), np.sin(psi)], axis=1)
+    def boundary(self, t: np.ndarray) -> np.ndarray:
+        """Domain points of every side at curve parameters ``t``: ``(len(t), N, 2)``."""
+        L, psi = np.moveaxis(self._polar(t), 2, 0)
+        return L[..., None] * np.stack([np.cos(psi), np.sin(psi)], axis=2)
 
     def direction(self, j: int, t: float) -> np.ndarray:
         """The unit arrival direction at the centre of the ray through ``(j, t)``."""
@@ -702,15 +702,18 @@ class _Reference:
         return _quintic_hermite(B, q[:, 0:3], q[:, 3:6], self.C, L[:, None] * T,
                                 (L * L * kC)[:, None] * self.nC, 1.0 - rho / L)
 
-    def quad_domain(self, k: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """The bilinear Coons maps of the domain quads ``k[i]`` at ``(u[i], v[i])``: quad ``k``
-        has the corners vertex ``k`` (0, 0), midpoint ``k`` (1, 0), midpoint ``k - 1`` (0, 1)
-        and the centre (1, 1); its boundary edges are the domain images of the curve halves at
-        the same parameters as the quad's."""
+    def quad_domain(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """The bilinear Coons maps of all domain quads at ``(u[i], v[i])``: ``(N, len(u), 2)``.
+        Quad ``k`` has the corners vertex ``k`` (0, 0), midpoint ``k`` (1, 0), midpoint ``k - 1``
+        (0, 1) and the centre (1, 1); its boundary edges are the domain images of the curve halves
+        at the same parameters as the quad's (one evaluation of every side's at ``u / 2``,
+        ``1 - v / 2`` and 0 serves all quads)."""
+        n = u.size
         U, V = u[:, None], v[:, None]
-        g0, c0 = np.split(self.boundary(np.concatenate([k, (k - 1) % self.N]),
-                                        np.concatenate([0.5 * u, 1.0 - 0.5 * v])), 2)
-        vk = self.boundary(np.arange(self.N), np.zeros(self.N))[k]
+        X = self.boundary(np.concatenate([0.5 * u, 1.0 - 0.5 * v, [0.0]]))
+        g0 = X[:n].transpose(1, 0, 2)  # side k for quad k
+        c0 = np.roll(X[n:2 * n], 1, axis=1).transpose(1, 0, 2)  # side k - 1
+        vk = X[2 * n][:, None]
         return (1 - U) * c0 + (1 - V) * g0 - (1 - U) * (1 - V) * vk
 
 
@@ -749,8 +752,7 @@ def _ideals(ref: _Reference, t: np.ndarray) -> tuple[list[dict[str, tuple[np.nda
         vs.append(np.tile(cv + hv * s5, 5))
     u, v = np.concatenate(us), np.concatenate(vs)
     per = u.size
-    k = np.repeat(np.arange(N), per)
-    P = ref(ref.quad_domain(k, np.tile(u, N), np.tile(v, N))).reshape(N, per, 3)
+    P = ref(ref.quad_domain(u, v).reshape(-1, 2)).reshape(N, per, 3)
     ne = 6 * m * len(_EDGES)
     E = P[:, :ne].reshape(N, len(_EDGES), 6, m, 3)
     steps = np.array([_FD if e[1] == "0" else -_FD for e in _EDGES])[None, :, None, None]
