@@ -671,7 +671,8 @@ class _Reference:
         data = make_interp_spline(tt, q.transpose(1, 0, 2), k=5)
         self.data = [BSpline.construct_fast(data.t, np.ascontiguousarray(data.c[:, j]), 5)
                      for j in range(N)]
-        self._polar = make_interp_spline(tt, q[..., 6:].transpose(1, 0, 2), k=5)
+        # the columns of one banded solve are solved independently: L and psi alone
+        self._polar = BSpline.construct_fast(data.t, np.ascontiguousarray(data.c[..., 6:]), 5)
         self.inverse = [make_interp_spline(psi[j], tt, k=5) for j in range(N)]
         self.angles = Phi
 
