@@ -91,7 +91,8 @@ from ..nurbs import (
     Fidelity,
     PatchSet,
 )
-from ..nurbs.stacked import evaluate_curves, evaluate_grids, stacked_derivatives
+from ..nurbs.spline import _rational_derivs_2d
+from ..nurbs.stacked import evaluate_curves, evaluate_grids, same_spaces, stacked_derivatives
 from ..tolerance import model_size
 from .boolean_sum import bernstein_blend, boolean_sums, directions, sum_grid
 from .function_fit import fit_function
@@ -275,14 +276,14 @@ def _forms(D: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     if np.any(ln <= 1e-300):
         raise GeometryError("a neighbour surface is degenerate (zero normal) along the boundary")
     n = n / ln[:, None]
-    J = np.stack([Fu, Fv], axis=2)  # (m, 3, 2)
-    G = np.einsum("mki,mkj->mij", J, J)
-    P = np.linalg.solve(G, J.transpose(0, 2, 1))  # (m, 2, 3)
-    L = np.empty((n.shape[0], 2, 2))
-    L[:, 0, 0] = np.sum(n * D[2, 0], 1)
-    L[:, 0, 1] = L[:, 1, 0] = np.sum(n * D[1, 1], 1)
-    L[:, 1, 1] = np.sum(n * D[0, 2], 1)
-    return n, np.einsum("mia,mij,mjb->mab", P, L, P)
+    # the rows P0, P1 of P = (J^T J)^-1 J^T, J = [F_u F_v], from the first fundamental form
+    E, F, G = (np.einsum("md,md->m", a, b) for a, b in ((Fu, Fu), (Fu, Fv), (Fv, Fv)))
+    det = (E * G - F * F)[:, None]
+    P0 = (G[:, None] * Fu - F[:, None] * Fv) / det
+    P1 = (E[:, None] * Fv - F[:, None] * Fu) / det
+    L00, L01, L11 = (np.einsum("md,md->m", n, x)[:, None] for x in (D[2, 0], D[1, 1], D[0, 2]))
+    Q0, Q1 = L00 * P0 + L01 * P1, L01 * P0 + L11 * P1  # L P
+    return n, P0[:, :, None] * Q0[:, None] + P1[:, :, None] * Q1[:, None]
 
 
 @dataclasses.dataclass
@@ -670,14 +671,15 @@ class _Reference:
         data = make_interp_spline(tt, q.transpose(1, 0, 2), k=5)
         self.data = [BSpline.construct_fast(data.t, np.ascontiguousarray(data.c[:, j]), 5)
                      for j in range(N)]
-        self._polar = make_interp_spline(tt, q[..., 6:].transpose(1, 0, 2), k=5)
+        # the columns of one banded solve are solved independently: L and psi alone
+        self._polar = BSpline.construct_fast(data.t, np.ascontiguousarray(data.c[..., 6:]), 5)
         self.inverse = [make_interp_spline(psi[j], tt, k=5) for j in range(N)]
         self.angles = Phi
 
-    def boundary(self, j: np.ndarray, t: np.ndarray) -> np.ndarray:
-        """Domain points of sides ``j[i]`` at curve parameters ``t[i]``."""
-        L, psi = self._polar(t)[np.arange(t.size), j].T
-        return L[:, None] * np.stack([np.cos(psi), np.sin(psi)], axis=1)
+    def boundary(self, t: np.ndarray) -> np.ndarray:
+        """Domain points of every side at curve parameters ``t``: ``(len(t), N, 2)``."""
+        L, psi = np.moveaxis(self._polar(t), 2, 0)
+        return L[..., None] * np.stack([np.cos(psi), np.sin(psi)], axis=2)
 
     def direction(self, j: int, t: float) -> np.ndarray:
         """The unit arrival direction at the centre of the ray through ``(j, t)``."""
@@ -701,15 +703,18 @@ class _Reference:
         return _quintic_hermite(B, q[:, 0:3], q[:, 3:6], self.C, L[:, None] * T,
                                 (L * L * kC)[:, None] * self.nC, 1.0 - rho / L)
 
-    def quad_domain(self, k: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """The bilinear Coons maps of the domain quads ``k[i]`` at ``(u[i], v[i])``: quad ``k``
-        has the corners vertex ``k`` (0, 0), midpoint ``k`` (1, 0), midpoint ``k - 1`` (0, 1)
-        and the centre (1, 1); its boundary edges are the domain images of the curve halves at
-        the same parameters as the quad's."""
+    def quad_domain(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """The bilinear Coons maps of all domain quads at ``(u[i], v[i])``: ``(N, len(u), 2)``.
+        Quad ``k`` has the corners vertex ``k`` (0, 0), midpoint ``k`` (1, 0), midpoint ``k - 1``
+        (0, 1) and the centre (1, 1); its boundary edges are the domain images of the curve halves
+        at the same parameters as the quad's (one evaluation of every side's at ``u / 2``,
+        ``1 - v / 2`` and 0 serves all quads)."""
+        n = u.size
         U, V = u[:, None], v[:, None]
-        g0, c0 = np.split(self.boundary(np.concatenate([k, (k - 1) % self.N]),
-                                        np.concatenate([0.5 * u, 1.0 - 0.5 * v])), 2)
-        vk = self.boundary(np.arange(self.N), np.zeros(self.N))[k]
+        X = self.boundary(np.concatenate([0.5 * u, 1.0 - 0.5 * v, [0.0]]))
+        g0 = X[:n].transpose(1, 0, 2)  # side k for quad k
+        c0 = np.roll(X[n:2 * n], 1, axis=1).transpose(1, 0, 2)  # side k - 1
+        vk = X[2 * n][:, None]
         return (1 - U) * c0 + (1 - V) * g0 - (1 - U) * (1 - V) * vk
 
 
@@ -748,8 +753,7 @@ def _ideals(ref: _Reference, t: np.ndarray) -> tuple[list[dict[str, tuple[np.nda
         vs.append(np.tile(cv + hv * s5, 5))
     u, v = np.concatenate(us), np.concatenate(vs)
     per = u.size
-    k = np.repeat(np.arange(N), per)
-    P = ref(ref.quad_domain(k, np.tile(u, N), np.tile(v, N))).reshape(N, per, 3)
+    P = ref(ref.quad_domain(u, v).reshape(-1, 2)).reshape(N, per, 3)
     ne = 6 * m * len(_EDGES)
     E = P[:, :ne].reshape(N, len(_EDGES), 6, m, 3)
     steps = np.array([_FD if e[1] == "0" else -_FD for e in _EDGES])[None, :, None, None]
@@ -1313,10 +1317,29 @@ def _measure(quads, sides, C, nC, order, mismatch, size) -> FillReport:
     N = len(quads)
     t = _measure_t()
     m = t.size
-    z, o = np.zeros_like(t), np.ones_like(t)
-    # per quad, its edges v = 0, u = 0, u = 1, v = 1 (in that order, m points each)
-    uq, vq = np.concatenate([t, z, o, t]), np.concatenate([z, t, t, o])
-    D = stacked_derivatives(quads, np.tile(uq, (N, 1)), np.tile(vq, (N, 1)))
+    # per quad, its edges v = 0, u = 0, u = 1, v = 1 (in that order, m points each): the quads
+    # of one space share the dense basis tables at t and at the ends 0, 1 (Piegl & Tiller A3.6,
+    # on iso-lines), one contraction per direction; rational ones by the quotient rule (A4.4)
+    x = np.concatenate([t, [0.0, 1.0]])
+    A = np.empty((3, 3, N, 4, m, quads[0].dim + 1))
+    rational = [q.is_rational for q in quads]
+    for (pu, pv, _, _, _), g in same_spaces(quads).items():
+        S0 = quads[g[0]]
+        Bu, Bv = (np.stack([BSpline.construct_fast(kn, np.eye(n), p)(x, k) for k in range(3)])
+                  for kn, n, p in ((S0.knots_u, S0.nu, pu), (S0.knots_v, S0.nv, pv)))
+        src = np.stack([quads[q].homogeneous for q in g])  # (G, nu, nv, 4)
+        G, nu, nv, d = src.shape
+        # edges v = 0, 1: (G, nu, d, l, e) at the ends in v, then t in u
+        Y = (src.transpose(0, 1, 3, 2) @ Bv[:, m:].reshape(6, nv).T)
+        Au = (Bu[:, :m].reshape(3 * m, nu) @ Y.reshape(G, nu, d * 6)).reshape(G, 3, m, d, 3, 2)
+        Au = Au.transpose(1, 4, 0, 5, 2, 3)  # (k, l, G, e, m, d)
+        # edges u = 0, 1: the ends in u, then t in v
+        Z = (Bu[:, m:].reshape(6, nu) @ src.reshape(G, nu, nv * d)).reshape(G, 6, nv, d)
+        Av = (Bv[:, :m].reshape(3 * m, nv)[None, None] @ Z[:, :, None]).reshape(G, 3, 2, 3, m, d)
+        Av = Av.transpose(1, 3, 0, 2, 4, 5)  # (k, l, G, e, m, d)
+        A[:, :, g] = np.stack([Au[:, :, :, 0], Av[:, :, :, 0], Av[:, :, :, 1], Au[:, :, :, 1]], 3)
+    A = A.reshape(3, 3, N * 4 * m, -1)
+    D = _rational_derivs_2d(A, 2) if any(rational) else A[..., :-1]
     nQ, HQ = _forms(D)
     P, Sv = D[0, 0].reshape(N, 4, m, 3), D[0, 1].reshape(N, 4, m, 3)
     nQ, HQ = nQ.reshape(N, 4, m, 3), HQ.reshape(N, 4, m, 3, 3)
