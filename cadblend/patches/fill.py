@@ -340,8 +340,9 @@ def _side_measure_t() -> np.ndarray:
 #: the curve parameters every side's neighbour parameters are asked at: the midpoint (fill
 #: normals, the spoke, the centre), the reference map's samples and the measurement samples
 _PARAM_SETS = (np.array([0.5]), _REFERENCE_T, _side_measure_t())
-#: the curve parameters every side's frames are asked at: the midpoint and the reference samples
-_FRAME_SETS = _PARAM_SETS[:2]
+#: the curve parameters every side's frames are asked at: all of them (the measurement samples
+#: too: the neighbours are evaluated once, in :func:`_read_sides`)
+_FRAME_SETS = _PARAM_SETS
 
 
 def _mirror(x: np.ndarray) -> np.ndarray:
@@ -1348,12 +1349,8 @@ def _measure(quads, sides, C, nC, order, mismatch, size) -> FillReport:
     # boundary: side k's first half is quad k's v = 0, its second half quad k+1's u = 0
     # (reversed), at the curve parameters _side_measure_t()
     ts = _side_measure_t()
-    st = [_params_at(side, ts) for side in sides]
-    DF = stacked_derivatives([side.F for side in sides], np.stack([x[0] for x in st]),
-                              np.stack([x[1] for x in st]))
-    nF, HF = _forms(DF)
-    sign = np.repeat([side.sign for side in sides], ts.size)
-    nF, HF = sign[:, None] * nF, sign[:, None, None] * HF
+    frames = [side.frame(ts) for side in sides]  # fill-oriented neighbour normals and forms
+    nF, HF = np.concatenate([f[0] for f in frames]), np.concatenate([f[1] for f in frames])
     B = np.concatenate([_jets(side.curve, ts, 1) for side in sides], axis=1)
     Pq = np.concatenate([P[:, 0], P[nxt, 1]], axis=1).reshape(-1, 3)
     nq = np.concatenate([nQ[:, 0], nQ[nxt, 1]], axis=1).reshape(-1, 3)
