@@ -123,7 +123,14 @@ class BSplineCurve(_Spline):
         rational: bool,
         periodic: bool = False,
         fidelity: Fidelity | None = None,
+        trusted: bool = False,
     ) -> BSplineCurve:
+        if trusted:
+            # the homogeneous poles of an exact operation on a valid curve are valid again
+            # (positive weights, finite poles, the operation's knots): no second check
+            w = Pw[:, -1].copy() if rational else None
+            P = Pw[:, :-1] / w[:, None] if rational else Pw[:, :-1].copy()
+            return cls._trusted(degree, np.asarray(knots, dtype=float), P, w, periodic, fidelity)
         if rational:
             w = Pw[:, -1]
             return cls(degree, knots, Pw[:, :-1] / w[:, None], w, periodic, fidelity=fidelity)
@@ -238,8 +245,12 @@ class BSplineCurve(_Spline):
 
     # -- exact algebra -------------------------------------------------------------------------
     def _with(
-        self, knots: np.ndarray, Pw: np.ndarray, degree: int | None = None, periodic: bool = False
+        self, knots: np.ndarray, Pw: np.ndarray, degree: int | None = None, periodic: bool = False,
+        trusted: bool = False,
     ) -> BSplineCurve:
+        """A curve on this one's rationality and fidelity; ``trusted`` for the results of
+        operations that cannot make a valid curve invalid (splitting, clamping, Bézier
+        extraction): no second check of the arrays."""
         return BSplineCurve._from_homogeneous(
             self.degree if degree is None else degree,
             knots,
@@ -247,6 +258,7 @@ class BSplineCurve(_Spline):
             self.is_rational,
             periodic,
             self.fidelity,
+            trusted=trusted,
         )
 
     def clamped(self) -> BSplineCurve:
@@ -254,7 +266,7 @@ class BSplineCurve(_Spline):
         if not self.periodic and self._is_clamped():
             return self
         k, Pw = _clamp(self.knots, self.degree, self.homogeneous)
-        return self._with(k, Pw)
+        return self._with(k, Pw, trusted=True)
 
     def _is_clamped(self) -> bool:
         p, k = self.degree, self.knots
@@ -337,7 +349,7 @@ class BSplineCurve(_Spline):
         out = []
         for i, s in enumerate(segs):
             kk = np.array([breaks[i]] * (self.degree + 1) + [breaks[i + 1]] * (self.degree + 1))
-            out.append(self._with(kk, s))
+            out.append(self._with(kk, s, trusted=True))
         return out
 
     @classmethod
@@ -403,19 +415,18 @@ class BSplineCurve(_Spline):
 
     def reparametrize(self, a: float = 0.0, b: float = 1.0) -> BSplineCurve:
         """The same curve on the domain ``[a, b]`` (affine change of parameter)."""
-        k = _reparam_knots(self.knots, self.degree, self.n, float(a), float(b))
-        return BSplineCurve(
-            self.degree, k, self.poles, self.weights, self.periodic, fidelity=self.fidelity
-        )
+        k = _reparam_knots(self.knots, self.degree, self.n, float(a), float(b))  # checks a < b
+        w = None if self.weights is None else self.weights.copy()
+        return BSplineCurve._trusted(self.degree, k, self.poles.copy(), w, self.periodic,
+                                     self.fidelity)
 
     def reversed(self) -> BSplineCurve:
         """The same point set traversed the other way, on the same domain."""
         a, b = self.domain
         k = (a + b) - self.knots[::-1]
-        w = None if self.weights is None else self.weights[::-1]
-        return BSplineCurve(
-            self.degree, k, self.poles[::-1], w, self.periodic, fidelity=self.fidelity
-        )
+        w = None if self.weights is None else self.weights[::-1].copy()
+        return BSplineCurve._trusted(self.degree, k, self.poles[::-1].copy(), w, self.periodic,
+                                     self.fidelity)
 
     def split(self, t: float) -> tuple[BSplineCurve, BSplineCurve]:
         """Two curves, on ``[a, t]`` and ``[t, b]``, that together are this one (exact)."""
@@ -430,7 +441,8 @@ class BSplineCurve(_Spline):
         left_k = np.concatenate((k[: i + p], [t]))
         right_k = np.concatenate(([t], k[i:]))
         nl = left_k.size - p - 1
-        return self._with(left_k, Pw[:nl]), self._with(right_k, Pw[nl - 1 :])
+        return (self._with(left_k, Pw[:nl], trusted=True),
+                self._with(right_k, Pw[nl - 1 :], trusted=True))
 
     def segment(self, a: float, b: float) -> BSplineCurve:
         """The piece of the curve on ``[a, b]`` (exact sub-curve)."""
