@@ -375,55 +375,104 @@ def _params_at(side: _Side, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return side.params[key]
 
 
-def _reduced_iso_field(F: BSplineSurface, along_u: bool, alpha: float, beta: float,
-                       const: float) -> BSplineCurve:
-    """The exact transversal derivative of ``F`` along its iso-line ``(alpha + beta t, const)``
-    (or with u and v swapped), as a polynomial spline of the lowest degree this finds.
+def _stacked_columns(Y: np.ndarray) -> np.ndarray:
+    """Values ``(G, m, dim)`` of ``G`` functions at the same ``m`` points as the columns
+    ``(m, G dim)`` one :meth:`SplineSpace.represent` solves for together."""
+    G, m, d = Y.shape
+    return Y.transpose(1, 0, 2).reshape(m, G * d)
+
+
+def _stacked_curves(space: SplineSpace, coef: np.ndarray, G: int) -> list[BSplineCurve]:
+    """The ``G`` curves of ``space`` whose poles are the stacked columns ``coef (n, G dim)``."""
+    P = coef.reshape(coef.shape[0], G, -1)
+    return [BSplineCurve._trusted(space.degree, space.knots, np.ascontiguousarray(P[:, g]))
+            for g in range(G)]
+
+
+def _stacked_values(space: SplineSpace, coef: np.ndarray, x: np.ndarray, G: int) -> np.ndarray:
+    """The ``G`` splines of ``space`` with the stacked poles ``coef (n, G dim)`` at ``x``:
+    ``(G, len(x), dim)``, in one compiled evaluation."""
+    V = BSpline.construct_fast(space.knots, coef, space.degree)(x)
+    return V.reshape(x.size, G, -1).transpose(1, 0, 2)
+
+
+def _reduced_iso_fields(surfaces: list[BSplineSurface], isos: list[tuple[bool, float, float,
+                                                                          float]]
+                        ) -> list[BSplineCurve]:
+    """The exact transversal derivative of each ``F`` of ``surfaces`` along its iso-line
+    ``(alpha + beta t, const)`` (or with u and v swapped; ``isos`` holds ``(along_u, alpha,
+    beta, const)``), as a polynomial spline of the lowest degree this finds.
 
     For a B-spline ``F`` it is the derivative itself. For a NURBS ``F = A / W`` the derivative is
     rational; ``W_e F_w`` (``W_e`` the weight along the edge) is a polynomial spline of the
     edge's degree whenever the weights are a tensor product (circles on spheres and tori from
     OCCT, all ``Geom_SurfaceOfRevolution`` conversions), else ``W_e^2 F_w`` is one of twice the
-    degree; each candidate is checked against the derivative before it is used.
+    degree; each candidate is checked against the derivative at probe points before it is used.
+    The fields whose iso-lines share a spline space (the sides of a fill usually do) are
+    collocated together: one stacked evaluation of their surfaces (of the homogeneous ones, for
+    NURBS) at the Greville abscissae and the probes, one solve (Lakså (2022) §6.2).
     """
-    (u0, u1), (v0, v1) = F.domain
-    lo, hi = (u0, u1) if along_u else (v0, v1)
-    p, knots = (F.degree_u, F.knots_u) if along_u else (F.degree_v, F.knots_v)
-    sp = SplineSpace.along(p, knots, (lo, hi), alpha, beta)
-
-    def uv(x):
-        a = np.clip(alpha + beta * np.asarray(x, dtype=float), lo, hi)
-        c = np.full(a.size, const)
-        return (a, c) if along_u else (c, a)
-
-    if not F.is_rational:
-        return spline_from(sp, lambda x: F.evaluate(*uv(x), **{"dv" if along_u else "du": 1}))
-    # the homogeneous surface (w x, w) and its transversal derivative in one evaluation: with
-    # A = w F, A_w = (w F)_w, W_e F_w = A_w - w_w F and W_e^2 F_w = w A_w - w_w A
-    Fh = BSplineSurface(F.degree_u, F.degree_v, F.knots_u, F.knots_v, F.homogeneous)
-
-    def jet(x):
-        D = Fh.reference_derivatives(*uv(x), 0, 1) if along_u else \
-            Fh.reference_derivatives(*uv(x), 1, 0).transpose(1, 0, 2, 3)
-        return D[0, 0], D[0, 1]
-
-    def once(x):
-        A, Aw = jet(x)
-        return Aw[:, :-1] - (Aw[:, -1] / A[:, -1])[:, None] * A[:, :-1]
-
-    def twice(x):
-        A, Aw = jet(x)
-        return A[:, -1:] * Aw[:, :-1] - Aw[:, -1:] * A[:, :-1]
-
+    out: list[BSplineCurve | None] = [None] * len(surfaces)
+    groups: dict[tuple, list[int]] = {}
+    spaces = []
+    for k, (F, (along_u, alpha, beta, _)) in enumerate(zip(surfaces, isos, strict=True)):
+        (u0, u1), (v0, v1) = F.domain
+        p, knots = (F.degree_u, F.knots_u) if along_u else (F.degree_v, F.knots_v)
+        sp = SplineSpace.along(p, knots, (u0, u1) if along_u else (v0, v1), alpha, beta)
+        spaces.append(sp)
+        groups.setdefault((sp.key(), F.is_rational), []).append(k)
     probe = np.linspace(0.0, 1.0, 23)[1:-1] + 0.0123
-    ref = twice(probe)
-    scale = max(float(np.max(np.linalg.norm(ref, axis=1))), 1e-300)
-    low = spline_from(sp, once)
-    A = jet(probe)[0]
-    err = np.max(np.linalg.norm(low.evaluate(probe) * A[:, -1:] - ref, axis=1))
-    if err <= 1e-11 * scale:
-        return low
-    return spline_from(product(sp, sp), twice)
+
+    def jets(idx, x):
+        """(value, transversal derivative) of the (homogeneous) surfaces ``idx`` at ``x``."""
+        Fs = [surfaces[k] for k in idx]
+        if Fs[0].is_rational:
+            Fs = [BSplineSurface(F.degree_u, F.degree_v, F.knots_u, F.knots_v, F.homogeneous)
+                  for F in Fs]
+        u, v = np.empty((len(idx), x.size)), np.empty((len(idx), x.size))
+        along = np.array([isos[k][0] for k in idx])
+        for r, k in enumerate(idx):
+            along_u, alpha, beta, const = isos[k]
+            (u0, u1), (v0, v1) = surfaces[k].domain
+            lo, hi = (u0, u1) if along_u else (v0, v1)
+            a = np.clip(alpha + beta * x, lo, hi)
+            u[r], v[r] = (a, const) if along_u else (const, a)
+        D = stacked_derivatives(Fs, u, v, 1)
+        shape = (len(idx), x.size, -1)
+        dw = np.where(along[:, None, None], D[0, 1].reshape(shape), D[1, 0].reshape(shape))
+        return D[0, 0].reshape(shape), dw
+
+    for (_, rational), idx in groups.items():
+        target = union([spaces[idx[0]]])
+        xi = target.greville()
+        if not rational:
+            coef = target.represent(_stacked_columns(jets(idx, xi)[1]))
+            for k, c in zip(idx, _stacked_curves(target, coef, len(idx)), strict=True):
+                out[k] = c
+            continue
+        # the homogeneous surface (w x, w) and its transversal derivative in one evaluation:
+        # with A = w F, A_w = (w F)_w, W_e F_w = A_w - w_w F and W_e^2 F_w = w A_w - w_w A
+        A, Aw = jets(idx, np.concatenate([xi, probe]))
+        A0, Aw0, Ap, Awp = A[:, :xi.size], Aw[:, :xi.size], A[:, xi.size:], Aw[:, xi.size:]
+        once = Aw0[..., :-1] - (Aw0[..., -1:] / A0[..., -1:]) * A0[..., :-1]
+        ref = Ap[..., -1:] * Awp[..., :-1] - Awp[..., -1:] * Ap[..., :-1]  # twice at the probes
+        coef = target.represent(_stacked_columns(once))
+        low = _stacked_values(target, coef, probe, len(idx))
+        err = np.max(np.linalg.norm(low * Ap[..., -1:] - ref, axis=2), axis=1)
+        scale = np.maximum(np.max(np.linalg.norm(ref, axis=2), axis=1), 1e-300)
+        ok = err <= 1e-11 * scale
+        for k, c, good in zip(idx, _stacked_curves(target, coef, len(idx)), ok, strict=True):
+            if good:
+                out[k] = c
+        bad = [k for k, good in zip(idx, ok, strict=True) if not good]
+        if bad:
+            full = union([product(spaces[bad[0]], spaces[bad[0]])])
+            A, Aw = jets(bad, full.greville())
+            twice = A[..., -1:] * Aw[..., :-1] - Aw[..., -1:] * A[..., :-1]
+            coef = full.represent(_stacked_columns(twice))
+            for k, c in zip(bad, _stacked_curves(full, coef, len(bad)), strict=True):
+                out[k] = c
+    return out
 
 
 def _iso_line(F: BSplineSurface, s: np.ndarray, w: np.ndarray) -> tuple[bool, float, float,
@@ -447,14 +496,20 @@ def _iso_line(F: BSplineSurface, s: np.ndarray, w: np.ndarray) -> tuple[bool, fl
     return None
 
 
-def _side_field(side: _Side, inward: np.ndarray) -> None:
-    """The carrier of a boundary curve: a field in the neighbour's tangent plane, transversal to
-    the curve, pointing into the hole (``inward``: a point inside the hole)."""
-    iso = _iso_line(side.F, side.s, side.w)
-    if iso is not None:
-        N = _reduced_iso_field(side.F, *iso)
-        side.method = "exact"
-    else:
+def _side_fields(sides: list[_Side], inward: np.ndarray) -> None:
+    """The carriers of the boundary curves: fields in the neighbours' tangent planes,
+    transversal to the curves, pointing into the hole (``inward``: a point inside the hole).
+    The exact iso-line fields of all sides are built together (:func:`_reduced_iso_fields`),
+    the others fitted to the normal field one side at a time; the direction of every carrier is
+    checked in one evaluation of all of them."""
+    isos = [_iso_line(side.F, side.s, side.w) for side in sides]
+    exact = [k for k, iso in enumerate(isos) if iso is not None]
+    fields = _reduced_iso_fields([sides[k].F for k in exact], [isos[k] for k in exact])
+    for k, N in zip(exact, fields, strict=True):
+        sides[k].N, sides[k].method = N, "exact"
+    for side, iso in zip(sides, isos, strict=True):
+        if iso is not None:
+            continue
 
         def normal_field(x, side=side):
             x = np.asarray(x, dtype=float)
@@ -462,15 +517,17 @@ def _side_field(side: _Side, inward: np.ndarray) -> None:
             n = _jet(side.F, su, sw)[1]
             return np.cross(n, _unit(side.curve.evaluate(x, 1)))
 
-        N, _, _, _ = fit_function(normal_field, _FIELD_FIT,
-                                  f"tangent field along boundary curve {side.index}",
-                                  degree=3, clamp=False)
+        side.N, _, _, _ = fit_function(normal_field, _FIELD_FIT,
+                                       f"tangent field along boundary curve {side.index}",
+                                       degree=3, clamp=False)
         side.method = "fitted"
     t = np.linspace(0.0, 1.0, 33)
-    d = np.sum(N.evaluate(t) * (inward - side.curve.evaluate(t)), axis=1)
-    if np.median(d) < 0:
-        N = BSplineCurve._trusted(N.degree, N.knots, -N.poles)
-    side.N = N
+    N = evaluate_curves([side.N for side in sides], t)[:, 0]
+    P = evaluate_curves([side.curve for side in sides], t)[:, 0]
+    d = np.sum(N * (inward - P), axis=2)
+    for side, dk in zip(sides, d, strict=True):
+        if np.median(dk) < 0:
+            side.N = BSplineCurve._trusted(side.N.degree, side.N.knots, -side.N.poles)
 
 
 def _tangent_field(e: BSplineCurve) -> BSplineCurve:
@@ -1443,8 +1500,7 @@ def fill(
     sides, order = _orient(_read_sides(curves, surfaces, order, tol), order)
     N = len(sides)
     centroid = np.mean([s.curve.evaluate(_T).mean(axis=0) for s in sides], axis=0)
-    for side in sides:
-        _side_field(side, centroid)
+    _side_fields(sides, centroid)
     _orient_normals(sides)
 
     t = np.array([0.5])
