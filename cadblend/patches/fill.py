@@ -100,7 +100,6 @@ from .spline_space import (
     SplineSpace,
     derivative_curve,
     product,
-    spline_from,
     union,
 )
 
@@ -530,30 +529,53 @@ def _side_fields(sides: list[_Side], inward: np.ndarray) -> None:
             side.N = BSplineCurve._trusted(side.N.degree, side.N.knots, -side.N.poles)
 
 
-def _tangent_field(e: BSplineCurve) -> BSplineCurve:
-    """A polynomial spline positive multiple of ``e'``: ``e'`` itself, ``w^2 e'`` for a NURBS."""
-    if not e.is_rational:
-        return derivative_curve(e)
-    sp = SplineSpace.of_curve(e)
-    # w^2 e' = w A' - w' A with A = (w e, w) the homogeneous curve: one polynomial evaluation
-    h = BSplineCurve._trusted(e.degree, e.knots, e.homogeneous)
-
-    def f(t):
-        A, dA = evaluate_curves([h], t, 1)[0]
-        return A[:, -1:] * dA[:, :-1] - dA[:, -1:] * A[:, :-1]
-
-    full = product(sp.derivative(), sp)
-    # A' w - A w' loses its leading term: degree 2p - 2 on every span (e.g. 2 for conics)
-    v, r = full.interior_knots()
-    low = SplineSpace.from_continuity(full.degree - 1, [(x, min(full.degree - m, full.degree - 2))
-                                                        for x, m in zip(v, r, strict=True)])
-    T = spline_from(low, f)
+def _tangent_fields(curves: list[BSplineCurve]) -> list[BSplineCurve]:
+    """Per curve a polynomial spline positive multiple of ``e'``: ``e'`` itself, ``w^2 e'`` for
+    a NURBS. The rational curves of one spline space (the halves of a fill's sides usually are)
+    are collocated together: one evaluation of their homogeneous curves at the Greville
+    abscissae and the probes, one solve, one probe check of all of them (Lakså (2022) §6.2)."""
+    out: list[BSplineCurve | None] = [None] * len(curves)
+    groups: dict[tuple, list[int]] = {}
+    for k, e in enumerate(curves):
+        if e.is_rational:
+            groups.setdefault(SplineSpace.of_curve(e).key(), []).append(k)
+        else:
+            out[k] = derivative_curve(e)
     probe = np.linspace(0.0, 1.0, 29)[1:-1] + 0.0077
-    ref = f(probe)
-    if np.max(np.linalg.norm(T.evaluate(probe) - ref, axis=1)) <= 1e-12 * max(
-            float(np.max(np.linalg.norm(ref, axis=1))), 1e-300):
-        return T
-    return spline_from(full, f)
+
+    def f(idx, t):
+        # w^2 e' = w A' - w' A with A = (w e, w) the homogeneous curve: one polynomial evaluation
+        h = [BSplineCurve._trusted(curves[k].degree, curves[k].knots, curves[k].homogeneous)
+             for k in idx]
+        V = evaluate_curves(h, t, 1)
+        A, dA = V[:, 0], V[:, 1]
+        return A[..., -1:] * dA[..., :-1] - dA[..., -1:] * A[..., :-1]
+
+    for idx in groups.values():
+        sp = SplineSpace.of_curve(curves[idx[0]])
+        full = product(sp.derivative(), sp)
+        # A' w - A w' loses its leading term: degree 2p - 2 on every span (e.g. 2 for conics)
+        v, r = full.interior_knots()
+        low = union([SplineSpace.from_continuity(
+            full.degree - 1, [(x, min(full.degree - m, full.degree - 2))
+                              for x, m in zip(v, r, strict=True)])])
+        xi = low.greville()
+        Y = f(idx, np.concatenate([xi, probe]))
+        ref = Y[:, xi.size:]
+        coef = low.represent(_stacked_columns(Y[:, :xi.size]))
+        err = np.max(np.linalg.norm(_stacked_values(low, coef, probe, len(idx)) - ref, axis=2),
+                     axis=1)
+        ok = err <= 1e-12 * np.maximum(np.max(np.linalg.norm(ref, axis=2), axis=1), 1e-300)
+        for k, c, good in zip(idx, _stacked_curves(low, coef, len(idx)), ok, strict=True):
+            if good:
+                out[k] = c
+        bad = [k for k, good in zip(idx, ok, strict=True) if not good]
+        if bad:
+            full = union([full])
+            coef = full.represent(_stacked_columns(f(bad, full.greville())))
+            for k, c in zip(bad, _stacked_curves(full, coef, len(bad)), strict=True):
+                out[k] = c
+    return out
 
 
 # ------------------------------------------------------------------------------------------------
@@ -1268,11 +1290,12 @@ def _quintic_blends() -> tuple:
 
 
 def _halves(c: BSplineCurve) -> tuple[BSplineCurve, BSplineCurve]:
-    """The two halves of a curve on [0, 1] (a knot within round-off of 1/2 is taken as 1/2)."""
+    """The two halves of a curve on [0, 1], each reparametrised to [0, 1] (a knot within
+    round-off of 1/2 is taken as 1/2)."""
     k = c.knots.copy()
     k[np.abs(k - 0.5) < 1e-10] = 0.5
-    c = BSplineCurve(c.degree, k, c.poles, c.weights)
-    return c.split(0.5)
+    c = BSplineCurve._trusted(c.degree, k, c.poles, c.weights)
+    return tuple(h.reparametrize(0, 1) for h in c.split(0.5))
 
 
 def _read_sides(curves: list[BSplineCurve], surfaces: list[BSplineSurface],
@@ -1513,11 +1536,10 @@ def fill(
     ideal, twists = _ideals(ref, ts)
     spokes = [_spoke(ref, k, ideal[k]["c1"]) for k in range(N)]
 
-    halves = []
-    for side in sides:
-        pieces = [_halves(f) for f in (side.curve, side.N)]
-        halves.append(tuple((pieces[0][h].reparametrize(0, 1), pieces[1][h].reparametrize(0, 1),
-                             _tangent_field(pieces[0][h].reparametrize(0, 1))) for h in (0, 1)))
+    pieces = [(_halves(side.curve), _halves(side.N)) for side in sides]
+    tangents = _tangent_fields([c[h] for c, _ in pieces for h in (0, 1)])
+    halves = [tuple((c[h], n[h], tangents[2 * k + h]) for h in (0, 1))
+              for k, (c, n) in enumerate(pieces)]
     quad_edges = [_quad_edges(k, halves, spokes, ideal[k], ts) for k in range(N)]
     mismatch = {}
     for k, (edges, mm) in enumerate(zip(quad_edges, _solve_quads(quad_edges, twists, tol),
