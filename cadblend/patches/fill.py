@@ -1369,12 +1369,14 @@ def _orient(sides: list[_Side], order: list[tuple[int, bool]]
 
 def _orient_normals(sides: list[_Side]) -> None:
     """Set each side's sign so that :meth:`_Side.frame` gives the fill's orientation (normal
-    ``c' x N``, ``N`` the carrier pointing into the hole)."""
+    ``c' x N``, ``N`` the carrier pointing into the hole; the curves and carriers of all sides
+    evaluated at once)."""
     t = np.array([0.5])
-    for side in sides:
-        fill_n = np.cross(side.curve.evaluate(t, 1)[0], side.N.evaluate(t)[0])
+    d = evaluate_curves([side.curve for side in sides], t, 1)[:, 1, 0]
+    fill_n = np.cross(d, evaluate_curves([side.N for side in sides], t)[:, 0, 0])
+    for side, f in zip(sides, fill_n, strict=True):
         side.sign = 1.0
-        side.sign = -1.0 if fill_n @ side.frame(t)[0][0] < 0 else 1.0
+        side.sign = -1.0 if f @ side.frame(t)[0][0] < 0 else 1.0
 
 
 # ------------------------------------------------------------------------------------------------
