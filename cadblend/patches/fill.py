@@ -91,6 +91,7 @@ from ..nurbs import (
     Fidelity,
     PatchSet,
 )
+from ..nurbs.algebra import _reparam_knots
 from ..nurbs.stacked import evaluate_curves, evaluate_grids, stacked_derivatives
 from ..tolerance import model_size
 from .boolean_sum import bernstein_blend, boolean_sums, directions, sum_grid
@@ -1295,7 +1296,10 @@ def _halves(c: BSplineCurve) -> tuple[BSplineCurve, BSplineCurve]:
     k = c.knots.copy()
     k[np.abs(k - 0.5) < 1e-10] = 0.5
     c = BSplineCurve._trusted(c.degree, k, c.poles, c.weights)
-    return tuple(h.reparametrize(0, 1) for h in c.split(0.5))
+    # the halves come validated from the split: their reparametrisation needs no second check
+    return tuple(BSplineCurve._trusted(h.degree, _reparam_knots(h.knots, h.degree, h.n, 0.0, 1.0),
+                                       h.poles, h.weights, fidelity=h.fidelity)
+                 for h in c.split(0.5))
 
 
 def _read_sides(curves: list[BSplineCurve], surfaces: list[BSplineSurface],
