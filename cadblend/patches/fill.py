@@ -524,9 +524,9 @@ def _side_fields(sides: list[_Side], inward: np.ndarray) -> None:
     t = np.linspace(0.0, 1.0, 33)
     N = evaluate_curves([side.N for side in sides], t)[:, 0]
     P = evaluate_curves([side.curve for side in sides], t)[:, 0]
-    d = np.sum(N * (inward - P), axis=2)
+    d = np.median(np.sum(N * (inward - P), axis=2), axis=1)
     for side, dk in zip(sides, d, strict=True):
-        if np.median(dk) < 0:
+        if dk < 0:
             side.N = BSplineCurve._trusted(side.N.degree, side.N.knots, -side.N.poles)
 
 
