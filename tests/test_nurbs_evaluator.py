@@ -168,6 +168,25 @@ def test_surface_evaluator_equals_the_basis_functions(s):
     assert np.abs(s.evaluate(u, v) - R[0, 0]).max() <= 1e-14 * max(1.0, np.abs(R[0, 0]).max())
 
 
+@pytest.mark.parametrize("s", _surfaces()[:4], ids=lambda s: repr(s))
+def test_surface_reference_derivatives_up_to_a_total_order(s):
+    """``total=t`` forms the partials with ``k + l <= t`` (the same numbers as the full
+    table, polynomial and rational) and leaves the others NaN."""
+    (a, b), (c, d) = s.domain
+    rng = np.random.default_rng(3)
+    u, v = rng.uniform(a, b, 9), rng.uniform(c, d, 9)
+    R = s.reference_derivatives(u, v, 2, 2)
+    for t in range(5):
+        T = s.reference_derivatives(u, v, 2, 2, total=t)
+        for k in range(3):
+            for l in range(3):
+                if k + l <= t:
+                    scale = max(1.0, float(np.abs(R[k, l]).max()))
+                    assert np.abs(T[k, l] - R[k, l]).max() <= 1e-14 * scale, (t, k, l)
+                else:
+                    assert np.isnan(T[k, l]).all(), (t, k, l)
+
+
 def test_surface_small_and_large_inputs_give_the_same_bits():
     """Chunked and threaded (large) or one call (small): the same elementwise kernel."""
     rng = np.random.default_rng(3)

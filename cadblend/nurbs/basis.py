@@ -212,52 +212,45 @@ def basis_derivatives(
 ) -> np.ndarray:
     """Values and derivatives up to order ``nd`` of the non-zero B-splines.
 
-    Returns an array ``(nd + 1, m, p + 1)``; orders above ``p`` are zero (Lakså Def. 6.6,
-    Piegl–Tiller A2.3 vectorised over the parameters).
+    Returns an array ``(nd + 1, m, p + 1)``; orders above ``p`` are zero (Lakså Def. 6.6;
+    Piegl & Tiller A2.2 for the values, (2.9) applied ``k`` times for the derivatives, as A2.3
+    does, each step vectorised over the parameters and the ``p + 1`` functions at once).
     """
     m = t.shape[0]
-    ndu = np.empty((p + 1, p + 1, m))
-    ndu[0, 0] = 1.0
-    left = np.empty((p + 1, m))
-    right = np.empty((p + 1, m))
+    J = np.arange(1, p + 1)[:, None]
+    left = t - knots[span + 1 - J]  # left[j - 1] = t - t_{span+1-j}
+    right = knots[span + J] - t  # right[j - 1] = t_{span+j} - t
+    # Cox-de Boor, one degree at a time over all r at once (the sums in A2.2's order, so the
+    # values are the same to the bit): N[q] holds the q + 1 non-zero degree-q functions,
+    # den[q] the q knot differences t_{span+1+s} - t_{span+1-q+s} (never 0: the span is not)
+    N = [np.ones((1, m))]
+    den = [None]
     for j in range(1, p + 1):
-        left[j] = t - knots[span + 1 - j]
-        right[j] = knots[span + j] - t
-        saved = np.zeros(m)
-        for r in range(j):
-            ndu[j, r] = right[r + 1] + left[j - r]  # lower triangle: knot differences
-            temp = ndu[r, j - 1] / ndu[j, r]
-            ndu[r, j] = saved + right[r + 1] * temp
-            saved = left[j - r] * temp
-        ndu[j, j] = saved
+        d = right[:j] + left[j - 1 :: -1]
+        temp = N[-1] / d
+        a = right[:j] * temp
+        b = left[j - 1 :: -1] * temp
+        nxt = np.empty((j + 1, m))
+        nxt[0] = a[0]
+        nxt[1:j] = a[1:] + b[:-1]
+        nxt[j] = b[-1]
+        N.append(nxt)
+        den.append(d)
     ders = np.zeros((nd + 1, p + 1, m))
-    ders[0] = ndu[:, p]
-    top = min(nd, p)
-    if top > 0:
-        a = np.zeros((2, p + 1, m))
-        for r in range(p + 1):
-            s1, s2 = 0, 1
-            a[0, 0] = 1.0
-            for k in range(1, top + 1):
-                d = np.zeros(m)
-                rk, pk = r - k, p - k
-                if r >= k:
-                    a[s2, 0] = a[s1, 0] / ndu[pk + 1, rk]
-                    d += a[s2, 0] * ndu[rk, pk]
-                j1 = 1 if rk >= -1 else -rk
-                j2 = k - 1 if r - 1 <= pk else p - r
-                for j in range(j1, j2 + 1):
-                    a[s2, j] = (a[s1, j] - a[s1, j - 1]) / ndu[pk + 1, rk + j]
-                    d += a[s2, j] * ndu[rk + j, pk]
-                if r <= pk:
-                    a[s2, k] = -a[s1, k - 1] / ndu[pk + 1, r]
-                    d += a[s2, k] * ndu[r, pk]
-                ders[k, r] = d
-                s1, s2 = s2, s1
-        fac = float(p)
-        for k in range(1, top + 1):
-            ders[k] *= fac
-            fac *= p - k
+    ders[0] = N[p]
+    fac = 1.0
+    for k in range(1, min(nd, p) + 1):
+        # D^k N_{i,p} from the degree p - k functions, k times N'_{i,q} = q (N_{i,q-1} /
+        # (t_{i+q} - t_i) - N_{i+1,q-1} / (t_{i+q+1} - t_{i+1})) (Piegl & Tiller (2.9))
+        fac *= p - k + 1
+        G = N[p - k]
+        for q in range(p - k + 1, p + 1):
+            E = G / den[q]
+            G = np.empty((q + 1, m))
+            G[0] = -E[0]
+            G[1:q] = E[:-1] - E[1:]
+            G[q] = E[-1]
+        ders[k] = fac * G
     return ders.transpose(0, 2, 1)
 
 

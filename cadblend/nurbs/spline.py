@@ -9,6 +9,7 @@ Periodic convention (Lakså §0/(6.12), "closed" curves): a periodic spline of d
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
@@ -118,31 +119,51 @@ def _rational_derivs(A: np.ndarray) -> np.ndarray:
     return C
 
 
+@functools.lru_cache(maxsize=64)
+def _quotient_levels(nu: int, nv: int, top: int) -> tuple[tuple[np.ndarray, ...], ...]:
+    """The surface quotient rule's terms, by total order ``t = k + l`` (``1 <= t <= top``): the
+    flat indices ``k (nv + 1) + l`` of the level's partials, and for each of their terms
+    ``C(k, i) C(l, j) W[i, j] S[k - i, l - j]`` (``(i, j) != (0, 0)``) the flat indices of
+    ``W`` and ``S`` and a matrix ``(partials, terms)`` of the binomial factors."""
+    levels = []
+    for t in range(1, top + 1):
+        rows, wi, si, coef = [], [], [], []
+        for k in range(max(0, t - nv), min(nu, t) + 1):
+            l = t - k
+            rows.append(k * (nv + 1) + l)
+            for i in range(k + 1):
+                for j in range(l + 1):
+                    if i or j:
+                        wi.append(i * (nv + 1) + j)
+                        si.append((k - i) * (nv + 1) + l - j)
+                        coef.append((len(rows) - 1, math.comb(k, i) * math.comb(l, j)))
+        M = np.zeros((len(rows), len(wi)))
+        for n, (r, c) in enumerate(coef):
+            M[r, n] = c
+        levels.append((np.array(rows), np.array(wi), np.array(si), M))
+    return tuple(levels)
+
+
 def _rational_derivs_2d(A: np.ndarray, total: int | None = None) -> np.ndarray:
     """Surface quotient rule (Piegl–Tiller A4.4): ``A[k, l]`` homogeneous ∂u^k ∂v^l → Euclidean.
 
-    With ``total`` only the partials with ``k + l <= total`` are formed (they need no others of
-    ``A``); the rest of the result is NaN."""
+    ``S[k, l] = (Aw[k, l] - Σ C(k, i) C(l, j) W[i, j] S[k - i, l - j]) / W[0, 0]`` over
+    ``(i, j) != (0, 0)`` needs only partials of lower total order: the partials are formed one
+    total order at a time, each order in one product. With ``total`` only the partials with
+    ``k + l <= total`` are formed (they need no others of ``A``); the rest of the result is
+    NaN."""
     nu, nv = A.shape[0] - 1, A.shape[1] - 1
-    W = A[..., -1:]
-    Aw = A[..., :-1]
-    S = np.empty_like(Aw)
-    for k in range(nu + 1):
-        for l in range(nv + 1):
-            if total is not None and k + l > total:
-                S[k, l] = np.nan
-                continue
-            v = Aw[k, l].copy()
-            for j in range(1, l + 1):
-                v -= math.comb(l, j) * W[0, j] * S[k, l - j]
-            for i in range(1, k + 1):
-                v -= math.comb(k, i) * W[i, 0] * S[k - i, l]
-                v2 = np.zeros_like(v)
-                for j in range(1, l + 1):
-                    v2 += math.comb(l, j) * W[i, j] * S[k - i, l - j]
-                v -= math.comb(k, i) * v2
-            S[k, l] = v / W[0, 0]
-    return S
+    top = nu + nv if total is None else min(total, nu + nv)
+    rest = A.shape[2:-1]
+    Af = A.reshape((nu + 1) * (nv + 1), -1, A.shape[-1])  # (pairs, points, D + 1)
+    W = Af[:, :, -1:]
+    w0 = W[0]
+    S = np.full((Af.shape[0], Af.shape[1], Af.shape[2] - 1), np.nan)
+    S[0] = Af[0, :, :-1] / w0
+    for rows, wi, si, M in _quotient_levels(nu, nv, top):
+        terms = W[wi] * S[si]  # (terms, points, D)
+        S[rows] = (Af[rows, :, :-1] - np.einsum("rt,tmd->rmd", M, terms)) / w0
+    return S.reshape(A.shape[:2] + rest + (A.shape[-1] - 1,))
 
 
 class _Spline:

@@ -216,11 +216,13 @@ class BSplineSurface(_Spline):
         return self._evaluator().derivatives(uu, vv, n, n)
 
     def reference_derivatives(
-        self, uu: np.ndarray, vv: np.ndarray, ndu: int, ndv: int
+        self, uu: np.ndarray, vv: np.ndarray, ndu: int, ndv: int, total: int | None = None
     ) -> np.ndarray:
         """``∂u^k ∂v^l`` for ``k <= ndu``, ``l <= ndv`` through the basis functions (Piegl &
         Tiller A3.6, A4.4): the reference for the tables, and the path above degree 9. The
-        parameters must lie in the domain."""
+        parameters must lie in the domain. With ``total`` only the partials with ``k + l <=
+        total`` are formed (e.g. ``2, 2, total=2``: the point, the gradient and the three second
+        partials a Newton step or a second fundamental form needs); the others are NaN."""
         pu, pv = self.degree_u, self.degree_v
         uu = np.asarray(uu, dtype=float).reshape(-1)
         vv = np.asarray(vv, dtype=float).reshape(-1)
@@ -234,9 +236,11 @@ class BSplineSurface(_Spline):
         local = src[iu[:, :, None], iv[:, None, :]]  # (m, pu+1, pv+1, D)
         tmp = np.einsum("kmi,mijd->kmjd", Nu, local)
         A = np.einsum("kmjd,lmj->klmd", tmp, Nv)
-        if self.weights is None:
-            return A
-        return _rational_derivs_2d(A)
+        if self.weights is not None:
+            return _rational_derivs_2d(A, total)  # forms only the partials asked for
+        if total is not None and total < ndu + ndv:  # the polynomial ones cost one product
+            A[np.add.outer(np.arange(ndu + 1), np.arange(ndv + 1)) > total] = np.nan
+        return A
 
     def evaluate(self, u: Any, v: Any, du: int = 0, dv: int = 0) -> np.ndarray:
         """Points or the partial derivative ``∂u^du ∂v^dv`` at ``(u[i], v[i])``: ``(m, dim)``.
