@@ -187,6 +187,58 @@ def test_surface_reference_derivatives_up_to_a_total_order(s):
                     assert np.isnan(T[k, l]).all(), (t, k, l)
 
 
+@pytest.mark.parametrize("p", [1, 2, 3, 5, 7])
+def test_basis_derivatives_match_scipy_and_blocks_give_the_same_bits(p):
+    """``basis_derivatives`` against scipy's B-spline derivatives (de Boor's recurrence, an
+    independent code) to round-off, orders above ``p`` zero, and a parameter gives the same bits
+    alone and inside a call over several blocks of parameters."""
+    from scipy.interpolate import BSpline
+
+    from cadblend.nurbs import basis
+
+    rng = np.random.default_rng(p)
+    n = p + 7
+    inner = np.sort(rng.uniform(0, 1, n - p - 1))
+    knots = np.concatenate([np.zeros(p + 1), inner, np.ones(p + 1)])
+    t = np.concatenate([[0.0, 1.0], inner, rng.uniform(0, 1, 3 * basis._BASIS_CHUNK)])
+    span = basis.find_span(knots, p, n, t)
+    D = basis.basis_derivatives(knots, p, span, t, p + 1)
+    assert not D[p + 1].any()
+    cols = span[:, None] - p + np.arange(p + 1)
+    for k in range(p + 1):
+        ref = np.stack([BSpline(knots, np.eye(n)[j], p).derivative(k)(t) if k else
+                        BSpline(knots, np.eye(n)[j], p)(t) for j in range(n)], axis=1)
+        ref = np.take_along_axis(ref, cols, axis=1)
+        assert np.abs(D[k] - ref).max() <= 1e-12 * max(1.0, np.abs(ref).max()), k
+    sel = rng.choice(t.size, 40, replace=False)
+    assert np.array_equal(D[:, sel], basis.basis_derivatives(knots, p, span[sel], t[sel], p + 1))
+
+
+def test_surface_quotient_rule_blocks_give_the_same_bits():
+    """The surface quotient rule at a few points and inside a call over several blocks: the
+    same bits, the partial tables (``total``) agree with the full one to round-off, and its
+    pure-``u`` partials are the curve quotient rule's."""
+    from cadblend.nurbs import spline
+
+    rng = np.random.default_rng(5)
+    m = 3 * spline._QUOTIENT_CHUNK + 7
+    for nu, nv in [(1, 1), (2, 2), (3, 2), (1, 3)]:
+        A = rng.standard_normal((nu + 1, nv + 1, m, 4))
+        A[0, 0, :, 3] += 4.0
+        sel = rng.choice(m, 30, replace=False)
+        S = spline._rational_derivs_2d(A)
+        for total in (None, 0, 1, 2, 3, 4):
+            T = spline._rational_derivs_2d(A, total)
+            assert np.array_equal(T[:, :, sel], spline._rational_derivs_2d(A[:, :, sel], total),
+                                  equal_nan=True)
+            low = np.add.outer(np.arange(nu + 1), np.arange(nv + 1)) <= (total or 0)
+            if total is not None:
+                assert np.isnan(T[~low]).all()
+            assert np.abs(T[low] - S[low]).max() <= 1e-13 * np.abs(S).max()
+        C = spline._rational_derivs(A[:, 0])
+        assert np.abs(S[:, 0] - C).max() <= 1e-13 * np.abs(C).max()
+
+
 def test_surface_small_and_large_inputs_give_the_same_bits():
     """Chunked and threaded (large) or one call (small): the same elementwise kernel."""
     rng = np.random.default_rng(3)

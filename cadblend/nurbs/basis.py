@@ -214,8 +214,31 @@ def basis_derivatives(
 
     Returns an array ``(nd + 1, m, p + 1)``; orders above ``p`` are zero (Lakså Def. 6.6;
     Piegl & Tiller A2.2 for the values, (2.9) applied ``k`` times for the derivatives, as A2.3
-    does, each step vectorised over the parameters and the ``p + 1`` functions at once).
+    does, each step vectorised over the parameters and the ``p + 1`` functions at once). Many
+    parameters are taken :data:`_BASIS_CHUNK` at a time; each result is formed by the same
+    elementwise operations whatever ``m``, so a few parameters and many give the same bits.
     """
+    m = t.shape[0]
+    if m <= _BASIS_CHUNK:
+        return _basis_block(knots, p, span, t, nd)
+    out = np.empty((nd + 1, m, p + 1))
+    for lo in range(0, m, _BASIS_CHUNK):
+        hi = min(lo + _BASIS_CHUNK, m)
+        out[:, lo:hi] = _basis_block(knots, p, span[lo:hi], t[lo:hi], nd)
+    return out
+
+
+#: :func:`basis_derivatives` works on at most this many parameters at a time. Measured against
+#: the per-index loop of A2.3 (degrees 2, 3, 5, 7; orders 0, 2, p): 1.5-4x faster at 1-200
+#: parameters, 1.1-1.5x at 2000, but 1.2-2.5x slower at 20000 in one block (its ``(p + 1, m)``
+#: temporaries leave the cache): blocks of 2048 keep it the faster at every size
+_BASIS_CHUNK = 2048
+
+
+def _basis_block(
+    knots: np.ndarray, p: int, span: np.ndarray, t: np.ndarray, nd: int
+) -> np.ndarray:
+    """:func:`basis_derivatives` on one block of parameters."""
     m = t.shape[0]
     J = np.arange(1, p + 1)[:, None]
     left = t - knots[span + 1 - J]  # left[j - 1] = t - t_{span+1-j}

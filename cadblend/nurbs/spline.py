@@ -124,7 +124,8 @@ def _quotient_levels(nu: int, nv: int, top: int) -> tuple[tuple[np.ndarray, ...]
     """The surface quotient rule's terms, by total order ``t = k + l`` (``1 <= t <= top``): the
     flat indices ``k (nv + 1) + l`` of the level's partials, and for each of their terms
     ``C(k, i) C(l, j) W[i, j] S[k - i, l - j]`` (``(i, j) != (0, 0)``) the flat indices of
-    ``W`` and ``S`` and a matrix ``(partials, terms)`` of the binomial factors."""
+    ``W`` and ``S``, the binomial factors ``(terms, 1, 1)`` and where each partial's terms
+    start (they are listed partial by partial)."""
     levels = []
     for t in range(1, top + 1):
         rows, wi, si, coef = [], [], [], []
@@ -137,33 +138,71 @@ def _quotient_levels(nu: int, nv: int, top: int) -> tuple[tuple[np.ndarray, ...]
                         wi.append(i * (nv + 1) + j)
                         si.append((k - i) * (nv + 1) + l - j)
                         coef.append((len(rows) - 1, math.comb(k, i) * math.comb(l, j)))
-        M = np.zeros((len(rows), len(wi)))
-        for n, (r, c) in enumerate(coef):
-            M[r, n] = c
-        levels.append((np.array(rows), np.array(wi), np.array(si), M))
+        owner = np.array([r for r, _ in coef])
+        starts = np.searchsorted(owner, np.arange(len(rows)))
+        factors = np.array([c for _, c in coef], dtype=float)[:, None, None]
+        levels.append((np.array(rows), starts, np.array(wi), np.array(si), factors))
     return tuple(levels)
 
 
 def _rational_derivs_2d(A: np.ndarray, total: int | None = None) -> np.ndarray:
     """Surface quotient rule (Piegl–Tiller A4.4): ``A[k, l]`` homogeneous ∂u^k ∂v^l → Euclidean.
 
-    ``S[k, l] = (Aw[k, l] - Σ C(k, i) C(l, j) W[i, j] S[k - i, l - j]) / W[0, 0]`` over
-    ``(i, j) != (0, 0)`` needs only partials of lower total order: the partials are formed one
-    total order at a time, each order in one product. With ``total`` only the partials with
-    ``k + l <= total`` are formed (they need no others of ``A``); the rest of the result is
-    NaN."""
+    With ``total`` only the partials with ``k + l <= total`` are formed (they need no others of
+    ``A``), by :func:`_quotients_by_order`; the rest of the result is NaN. The full table is
+    formed one partial at a time. Which form runs depends on the request, not on the number of
+    points, so a point gives the same bits alone and among many. Measured (2 x 2 to 4 x 4
+    partials): the form by order is 2-5x faster at 1-10 points (the few-point Newton steps and
+    frames that ask for a ``total``), even at about 400, 1.6-2x slower above 1000."""
+    if total is not None:
+        return _quotients_by_order(A, total)
     nu, nv = A.shape[0] - 1, A.shape[1] - 1
-    top = nu + nv if total is None else min(total, nu + nv)
-    rest = A.shape[2:-1]
+    W = A[..., -1:]
+    Aw = A[..., :-1]
+    S = np.empty_like(Aw)
+    for k in range(nu + 1):
+        for l in range(nv + 1):
+            v = Aw[k, l].copy()
+            for j in range(1, l + 1):
+                v -= math.comb(l, j) * W[0, j] * S[k, l - j]
+            for i in range(1, k + 1):
+                v -= math.comb(k, i) * W[i, 0] * S[k - i, l]
+                v2 = np.zeros_like(v)
+                for j in range(1, l + 1):
+                    v2 += math.comb(l, j) * W[i, j] * S[k - i, l - j]
+                v -= math.comb(k, i) * v2
+            S[k, l] = v / W[0, 0]
+    return S
+
+
+def _quotients_by_order(A: np.ndarray, total: int) -> np.ndarray:
+    """The partials ``k + l <= total`` of :func:`_rational_derivs_2d` one total order at a time:
+    ``S[k, l] = (Aw[k, l] - Σ C(k, i) C(l, j) W[i, j] S[k - i, l - j]) / W[0, 0]`` over ``(i, j)
+    != (0, 0)`` needs only partials of lower total order, so each order is one product and one
+    sum. Many points are taken :data:`_QUOTIENT_CHUNK` at a time, with the same elementwise
+    operations whatever their number."""
+    nu, nv = A.shape[0] - 1, A.shape[1] - 1
+    top = min(total, nu + nv)
     Af = A.reshape((nu + 1) * (nv + 1), -1, A.shape[-1])  # (pairs, points, D + 1)
-    W = Af[:, :, -1:]
-    w0 = W[0]
-    S = np.full((Af.shape[0], Af.shape[1], Af.shape[2] - 1), np.nan)
-    S[0] = Af[0, :, :-1] / w0
-    for rows, wi, si, M in _quotient_levels(nu, nv, top):
-        terms = W[wi] * S[si]  # (terms, points, D)
-        S[rows] = (Af[rows, :, :-1] - np.einsum("rt,tmd->rmd", M, terms)) / w0
-    return S.reshape(A.shape[:2] + rest + (A.shape[-1] - 1,))
+    m = Af.shape[1]
+    S = np.full((Af.shape[0], m, Af.shape[2] - 1), np.nan)
+    levels = _quotient_levels(nu, nv, top)
+    for lo in range(0, m, _QUOTIENT_CHUNK):
+        hi = min(lo + _QUOTIENT_CHUNK, m)
+        blk = Af[:, lo:hi]
+        W = blk[:, :, -1:]
+        w0 = W[0]
+        Sb = S[:, lo:hi]
+        Sb[0] = blk[0, :, :-1] / w0
+        for rows, starts, wi, si, coef in levels:
+            terms = (coef * W[wi]) * Sb[si]  # (terms, points, D), each row's terms together
+            Sb[rows] = (blk[rows, :, :-1] - np.add.reduceat(terms, starts, axis=0)) / w0
+    return S.reshape(A.shape[:-1] + (A.shape[-1] - 1,))
+
+
+#: :func:`_quotients_by_order` works on at most this many points at a time (its gathered
+#: ``(terms, m, D)`` products leave the cache above it)
+_QUOTIENT_CHUNK = 512
 
 
 class _Spline:
