@@ -252,7 +252,7 @@ def _jet(F: BSplineSurface, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, .
     """
     # a few points per surface: the basis functions are cheaper than building power tables
     (u0, u1), (v0, v1) = F.domain
-    D = F.reference_derivatives(np.clip(u, u0, u1), np.clip(v, v0, v1), 2, 2)
+    D = F.reference_derivatives(np.clip(u, u0, u1), np.clip(v, v0, v1), 2, 2, total=2)
     n, H = _forms(D)
     return D[0, 0], n, H
 

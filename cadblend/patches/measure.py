@@ -266,7 +266,8 @@ def project_to_surface(
     few = p.shape[0] <= _FEW_POINTS
     for _ in range(40):
         if few:
-            D = surface.reference_derivatives(np.clip(u, u0, u1), np.clip(v, v0, v1), 2, 2)
+            D = surface.reference_derivatives(np.clip(u, u0, u1), np.clip(v, v0, v1), 2, 2,
+                                               total=2)
         else:
             D = surface.derivatives(u, v, 2)
         r = D[0, 0] - p
