@@ -9,6 +9,7 @@ Periodic convention (Lakså §0/(6.12), "closed" curves): a periodic spline of d
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
@@ -118,20 +119,49 @@ def _rational_derivs(A: np.ndarray) -> np.ndarray:
     return C
 
 
+@functools.lru_cache(maxsize=64)
+def _quotient_levels(nu: int, nv: int, top: int) -> tuple[tuple[np.ndarray, ...], ...]:
+    """The surface quotient rule's terms, by total order ``t = k + l`` (``1 <= t <= top``): the
+    flat indices ``k (nv + 1) + l`` of the level's partials, and for each of their terms
+    ``C(k, i) C(l, j) W[i, j] S[k - i, l - j]`` (``(i, j) != (0, 0)``) the flat indices of
+    ``W`` and ``S``, the binomial factors ``(terms, 1, 1)`` and where each partial's terms
+    start (they are listed partial by partial)."""
+    levels = []
+    for t in range(1, top + 1):
+        rows, wi, si, coef = [], [], [], []
+        for k in range(max(0, t - nv), min(nu, t) + 1):
+            l = t - k
+            rows.append(k * (nv + 1) + l)
+            for i in range(k + 1):
+                for j in range(l + 1):
+                    if i or j:
+                        wi.append(i * (nv + 1) + j)
+                        si.append((k - i) * (nv + 1) + l - j)
+                        coef.append((len(rows) - 1, math.comb(k, i) * math.comb(l, j)))
+        owner = np.array([r for r, _ in coef])
+        starts = np.searchsorted(owner, np.arange(len(rows)))
+        factors = np.array([c for _, c in coef], dtype=float)[:, None, None]
+        levels.append((np.array(rows), starts, np.array(wi), np.array(si), factors))
+    return tuple(levels)
+
+
 def _rational_derivs_2d(A: np.ndarray, total: int | None = None) -> np.ndarray:
     """Surface quotient rule (Piegl–Tiller A4.4): ``A[k, l]`` homogeneous ∂u^k ∂v^l → Euclidean.
 
     With ``total`` only the partials with ``k + l <= total`` are formed (they need no others of
-    ``A``); the rest of the result is NaN."""
+    ``A``), by :func:`_quotients_by_order`; the rest of the result is NaN. The full table is
+    formed one partial at a time. Which form runs depends on the request, not on the number of
+    points, so a point gives the same bits alone and among many. Measured (2 x 2 to 4 x 4
+    partials): the form by order is 2-5x faster at 1-10 points (the few-point Newton steps and
+    frames that ask for a ``total``), even at about 400, 1.6-2x slower above 1000."""
+    if total is not None:
+        return _quotients_by_order(A, total)
     nu, nv = A.shape[0] - 1, A.shape[1] - 1
     W = A[..., -1:]
     Aw = A[..., :-1]
     S = np.empty_like(Aw)
     for k in range(nu + 1):
         for l in range(nv + 1):
-            if total is not None and k + l > total:
-                S[k, l] = np.nan
-                continue
             v = Aw[k, l].copy()
             for j in range(1, l + 1):
                 v -= math.comb(l, j) * W[0, j] * S[k, l - j]
@@ -143,6 +173,36 @@ def _rational_derivs_2d(A: np.ndarray, total: int | None = None) -> np.ndarray:
                 v -= math.comb(k, i) * v2
             S[k, l] = v / W[0, 0]
     return S
+
+
+def _quotients_by_order(A: np.ndarray, total: int) -> np.ndarray:
+    """The partials ``k + l <= total`` of :func:`_rational_derivs_2d` one total order at a time:
+    ``S[k, l] = (Aw[k, l] - Σ C(k, i) C(l, j) W[i, j] S[k - i, l - j]) / W[0, 0]`` over ``(i, j)
+    != (0, 0)`` needs only partials of lower total order, so each order is one product and one
+    sum. Many points are taken :data:`_QUOTIENT_CHUNK` at a time, with the same elementwise
+    operations whatever their number."""
+    nu, nv = A.shape[0] - 1, A.shape[1] - 1
+    top = min(total, nu + nv)
+    Af = A.reshape((nu + 1) * (nv + 1), -1, A.shape[-1])  # (pairs, points, D + 1)
+    m = Af.shape[1]
+    S = np.full((Af.shape[0], m, Af.shape[2] - 1), np.nan)
+    levels = _quotient_levels(nu, nv, top)
+    for lo in range(0, m, _QUOTIENT_CHUNK):
+        hi = min(lo + _QUOTIENT_CHUNK, m)
+        blk = Af[:, lo:hi]
+        W = blk[:, :, -1:]
+        w0 = W[0]
+        Sb = S[:, lo:hi]
+        Sb[0] = blk[0, :, :-1] / w0
+        for rows, starts, wi, si, coef in levels:
+            terms = (coef * W[wi]) * Sb[si]  # (terms, points, D), each row's terms together
+            Sb[rows] = (blk[rows, :, :-1] - np.add.reduceat(terms, starts, axis=0)) / w0
+    return S.reshape(A.shape[:-1] + (A.shape[-1] - 1,))
+
+
+#: :func:`_quotients_by_order` works on at most this many points at a time (its gathered
+#: ``(terms, m, D)`` products leave the cache above it)
+_QUOTIENT_CHUNK = 512
 
 
 class _Spline:

@@ -311,7 +311,8 @@ def project_to_surface(
 
     def derivs(u: np.ndarray, v: np.ndarray) -> np.ndarray:
         if few:
-            return surface.reference_derivatives(np.clip(u, u0, u1), np.clip(v, v0, v1), 2, 2)
+            return surface.reference_derivatives(np.clip(u, u0, u1), np.clip(v, v0, v1), 2, 2,
+                                                 total=2)
         return surface.derivatives(u, v, 2)
 
     u, v = _newton(derivs, p, u, v, (u0, u1, v0, v1), 1e-15 * max(u1 - u0, v1 - v0))
