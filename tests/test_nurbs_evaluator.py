@@ -251,3 +251,30 @@ def test_bad_parameters_still_raise():
     with pytest.raises(cb.errors.ParameterError, match="same length"):
         s.evaluate([0.1, 0.2], [0.1, 0.2, 0.3])
     assert c.evaluate([]).shape == (0, c.dim)
+
+
+def test_stacked_rational_curves_are_their_own_evaluations():
+    """evaluate_curves evaluates the rational curves of one space together in homogeneous
+    coordinates: bit for bit the numbers of each curve's own derivatives (and of evaluate at
+    order 0), the weight function the last homogeneous column."""
+    from cadblend.nurbs.stacked import evaluate_curves, homogeneous_tables
+
+    rng = np.random.default_rng(7)
+    knots = np.array([0, 0, 0, 0, 0.3, 0.55, 1, 1, 1, 1.0])
+    curves = [cb.BSplineCurve(3, knots, rng.normal(size=(6, 3)), rng.uniform(0.5, 2.0, 6))
+              for _ in range(4)]
+    curves.append(cb.BSplineCurve(3, knots, rng.normal(size=(6, 3))))  # non-rational
+    t = np.linspace(0.0, 1.0, 17)
+    D = evaluate_curves(curves, t, 3)
+    for c, d in zip(curves[:4], D, strict=True):
+        assert np.array_equal(d, c.derivatives(t, 3))
+    scale = np.max(np.abs(D[4]), axis=(1, 2), keepdims=True)
+    assert np.max(np.abs(D[4] - curves[4].derivatives(t, 3)) / scale) < 1e-13
+    P = evaluate_curves(curves, t)[:, 0]
+    for c, p in zip(curves, P, strict=True):
+        assert np.array_equal(p, c.evaluate(t))
+    H = homogeneous_tables(curves[:4], t, 1)
+    assert H.shape == (2, t.size, 4, 4)
+    for i, c in enumerate(curves[:4]):
+        w = cb.BSplineCurve(3, knots, c.weights[:, None]).evaluate(t)[:, 0]
+        assert np.array_equal(H[0, :, i, -1], w)

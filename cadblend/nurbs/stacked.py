@@ -18,10 +18,12 @@ from scipy.interpolate import BSpline
 
 from .basis import basis_derivatives, find_span
 from .curve import BSplineCurve
-from .spline import _rational_derivs_2d
+from .evaluator import derivative_poles
+from .spline import _rational_derivs, _rational_derivs_2d
 from .surface import BSplineSurface
 
-__all__ = ["evaluate_curves", "same_spaces", "evaluate_grids", "stacked_derivatives"]
+__all__ = ["evaluate_curves", "homogeneous_tables", "same_spaces", "evaluate_grids",
+           "stacked_derivatives"]
 
 
 def evaluate_curves(curves: Sequence[BSplineCurve], t: np.ndarray, n: int = 0) -> np.ndarray:
@@ -30,23 +32,51 @@ def evaluate_curves(curves: Sequence[BSplineCurve], t: np.ndarray, n: int = 0) -
 
     The clamped non-rational curves of one degree and knot vector are evaluated together, as
     one vector-valued spline in scipy's compiled de Boor evaluation (the derivatives by its
-    ``nu`` argument); the points are those of :meth:`BSplineCurve.evaluate`. Rational, periodic
-    and other curves go through their own :meth:`BSplineCurve.derivatives`."""
+    ``nu`` argument); the points are those of :meth:`BSplineCurve.evaluate`. The clamped
+    rational curves of one degree and knot vector are evaluated together in homogeneous
+    coordinates (:func:`homogeneous_tables`) and divided by the quotient rule (Piegl & Tiller
+    (1997) A4.2): the numbers of their own :meth:`BSplineCurve.derivatives`. Periodic and other
+    curves go through their own :meth:`BSplineCurve.derivatives`."""
     t = np.asarray(t, dtype=float)
     out = np.empty((len(curves), n + 1, t.size, curves[0].dim))
-    groups: dict[tuple[int, bytes], list[int]] = {}
+    groups: dict[tuple[int, bool, bytes], list[int]] = {}
     for i, c in enumerate(curves):
-        if c.is_rational or c.periodic or not c.knots[c.n - 1] < c.knots[c.n]:
+        if c.periodic or not c.knots[c.n - 1] < c.knots[c.n]:
             out[i] = c.evaluate(t)[None] if n == 0 else c.derivatives(t, n)
         else:
-            groups.setdefault((c.degree, c.knots.tobytes()), []).append(i)
-    for idx in groups.values():
+            groups.setdefault((c.degree, c.is_rational, c.knots.tobytes()), []).append(i)
+    for (_, rational, _), idx in groups.items():
+        if rational:
+            A = homogeneous_tables([curves[i] for i in idx], t, n)  # (n + 1, m, G, dim + 1)
+            out[idx] = _rational_derivs(A).transpose(2, 0, 1, 3)
+            continue
         c = curves[idx[0]]
         P = np.concatenate([curves[i].poles for i in idx], axis=1)  # (poles, len(idx) * dim)
         b = BSpline.construct_fast(c.knots, P, c.degree)
         V = np.stack([b(t, k) for k in range(n + 1)])  # (n + 1, len(t), len(idx) * dim)
         out[idx] = V.reshape(n + 1, t.size, len(idx), -1).transpose(2, 0, 1, 3)
     return out
+
+
+def homogeneous_tables(curves: Sequence[BSplineCurve], t: np.ndarray, n: int = 0
+                       ) -> np.ndarray:
+    """The homogeneous points ``(w x, w)`` and their derivatives up to order ``n`` of several
+    clamped rational curves of one degree, knot vector and dimension at ``t`` (inside their
+    domain): ``(n + 1, len(t), len(curves), dim + 1)``.
+
+    One spline with the curves' stacked homogeneous poles and its derivative splines
+    (:func:`~cadblend.nurbs.evaluator.derivative_poles`), as the curves' own evaluators build
+    them column by column: the numbers are theirs. The last column is the weight function."""
+    c = curves[0]
+    P = np.concatenate([ci.homogeneous for ci in curves], axis=1)
+    f = BSpline.construct_fast(c.knots, P, c.degree)
+    A = np.zeros((n + 1, t.size, P.shape[1]))
+    for k in range(min(n, c.degree) + 1):
+        if k:
+            kn, Q = derivative_poles(f.t, f.k, f.c)
+            f = BSpline.construct_fast(kn, Q, f.k - 1)
+        A[k] = f(t)
+    return A.reshape(n + 1, t.size, len(curves), -1)
 
 
 def same_spaces(surfaces: Sequence[BSplineSurface]) -> dict[tuple, list[int]]:

@@ -32,7 +32,7 @@ from scipy.interpolate import BSpline
 from .. import tolerance
 from ..errors import ExactnessError, GeometryError, InputError
 from ..nurbs import BSplineCurve, BSplineSurface
-from ..nurbs.stacked import evaluate_curves
+from ..nurbs.stacked import evaluate_curves, homogeneous_tables
 from .spline_space import SplineSpace, product, union
 
 __all__ = [
@@ -321,8 +321,10 @@ def directions(
     Sets whose curves have the same degrees, knot vectors and rationality, each rational curve
     its own denominator (no two of one degree and knot vector), have the same common space:
     they are collocated together, their right-hand sides stacked into one solve (and their
-    non-rational curves evaluated together). A set whose common denominator needs degree
-    elevation, and every other set, goes through :func:`direction` alone."""
+    curves evaluated together: the non-rational ones, and each rational curve with its twins
+    of the other sets in homogeneous coordinates, its weight function the last column). A set
+    whose common denominator needs degree elevation, and every other set, goes through
+    :func:`direction` alone."""
     out: list[Direction | None] = [None] * len(curve_sets)
     groups: dict[tuple, list[int]] = {}
     for q, curves in enumerate(curve_sets):
@@ -342,19 +344,23 @@ def directions(
         _check_degree(space, what)
         x = space.greville()
         nc, dim, G, m = len(first), first[0].dim, len(g), x.size
-        P = evaluate_curves([c for q in g for c in curve_sets[q]], x)[:, 0]
         rat = [i for i, j in enumerate(plan.den_of) if j is not None]
+        flat = [i for i, j in enumerate(plan.den_of) if j is None]
+        P = np.empty((G, nc, m, dim))
+        if flat:
+            P[:, flat] = evaluate_curves([curve_sets[q][i] for q in g for i in flat],
+                                         x)[:, 0].reshape(G, len(flat), m, dim)
         w = np.zeros((G, nc, m))
-        if rat:
-            W = evaluate_curves([_weight_function(curve_sets[q][i]) for q in g for i in rat],
-                                x)[:, 0, :, 0]
-            w[:, rat] = W.reshape(G, len(rat), m)
+        for i in rat:  # curve i of every set: one space, its homogeneous curves together
+            H = homogeneous_tables([curve_sets[q][i] for q in g], x)[0]  # (m, G, dim + 1)
+            w[:, i] = H[..., -1].T
+            P[:, i] = (H[..., :-1] / H[..., -1:]).transpose(1, 0, 2)
         fx = np.empty((G, len(plan.dens), m))
         fx[:, : len(rat)] = w[:, rat]  # the curves' own denominators come first, in order
         if plan.blend_den is not None:
             fx[:, plan.blend_den] = plan.dens[plan.blend_den][0](x)
         bx = _rows([np.asarray(b.numerator(x), dtype=float) for b in blends], m)
-        Y = _columns(plan, blends, P.reshape(G, nc, m, dim), fx, w, bx)  # (G, m, cols)
+        Y = _columns(plan, blends, P, fx, w, bx)  # (G, m, cols)
         sol = space.represent(Y.transpose(1, 0, 2).reshape(m, -1)).reshape(m, G, -1)
         for a, q in enumerate(g):
             if plan.rational and not np.all(sol[:, a, -1] > 0):
