@@ -266,7 +266,7 @@ def test_stacked_rational_curves_are_their_own_evaluations():
     curves.append(cb.BSplineCurve(3, knots, rng.normal(size=(6, 3))))  # non-rational
     t = np.linspace(0.0, 1.0, 17)
     D = evaluate_curves(curves, t, 3)
-    for c, d in zip(curves[:4], D, strict=True):
+    for c, d in zip(curves[:4], D[:4], strict=True):
         assert np.array_equal(d, c.derivatives(t, 3))
     scale = np.max(np.abs(D[4]), axis=(1, 2), keepdims=True)
     assert np.max(np.abs(D[4] - curves[4].derivatives(t, 3)) / scale) < 1e-13
