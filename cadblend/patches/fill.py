@@ -939,6 +939,49 @@ def _fit_constrained(p: int, spans: int, t: np.ndarray, Y: np.ndarray,
     return [BSplineCurve._trusted(p, knots.copy(), x) for x in x_p.T.reshape(r, n, dim)]
 
 
+@functools.lru_cache(maxsize=32)
+def _gram_inverse(p: int, spans: int, t: bytes) -> np.ndarray:
+    """``(B^T B)^-1`` of the basis of :func:`_basis` at the samples ``t`` (bytes; read-only)."""
+    B = _basis_values(p, spans, np.frombuffer(t))
+    G = np.linalg.inv(B.T @ B)
+    G.flags.writeable = False
+    return G
+
+
+def _fit_projected(p: int, spans: int, t: np.ndarray, Y: np.ndarray,
+                   constraints: list[tuple[float, int, np.ndarray | None, Any]]
+                   ) -> list[BSplineCurve]:
+    """:func:`_fit_constrained` of ``r`` fits ``Y (r, m, dim)`` whose constraint rows differ:
+    ``(t, order, vectors, values)`` with ``vectors`` None (``c^(order)(t) = values[i]``, of the
+    dimension of ``Y``) or ``(r, dim)`` (``vectors[i] . c^(order)(t) = values[i]``). The
+    constrained least-squares minimum from its normal equations (Lawson & Hanson, *Solving
+    Least Squares Problems* (1974), ch. 20: the unconstrained fit, corrected by the Lagrange
+    multipliers of the constraints ``C (B^T B)^-1 C^T lambda = C x_0 - d``) for all fits in
+    one stacked solve of their small multiplier systems; ``B^T B`` is shared (kept)."""
+    r, m, dim = Y.shape
+    knots = _basis(p, spans)[0]
+    n = knots.size - p - 1
+    B = _basis_values(p, spans, t)
+    Gi = _gram_inverse(p, spans, t.tobytes())
+    rows, vals = [], []
+    eye = np.eye(dim)
+    for tc, k, vec, val in constraints:
+        b = _basis_row(p, spans, float(tc), k)
+        if vec is None:
+            rows.append(np.broadcast_to(np.kron(b[None, :], eye), (r, dim, n * dim)))
+        else:
+            rows.append((b[None, :, None] * np.asarray(vec)[:, None, :]).reshape(r, 1, -1))
+        vals.append(np.asarray(val, dtype=float).reshape(r, -1))
+    C = np.concatenate(rows, axis=1)  # (r, rows, n dim)
+    d = np.concatenate(vals, axis=1)
+    X0 = (Gi @ (B.T @ Y)).reshape(r, n * dim)  # the unconstrained fits
+    CH = np.einsum("ik,sckj->scij", Gi, C.reshape(r, -1, n, dim)).reshape(r, -1, n * dim)
+    K = CH @ np.swapaxes(C, 1, 2)
+    lam = np.linalg.solve(K, (np.einsum("sci,si->sc", C, X0) - d)[..., None])[..., 0]
+    X = X0 - np.einsum("sci,sc->si", CH, lam)
+    return [BSplineCurve._trusted(p, knots.copy(), x) for x in X.reshape(r, n, dim)]
+
+
 _BASIS_VALUES: dict[tuple[int, int, bytes], np.ndarray] = {}
 
 
@@ -980,30 +1023,42 @@ class _Spoke:
     N: BSplineCurve  # carrier: tangent-plane field transversal to the spoke
 
 
-def _spoke(ref: _Reference, k: int, ideal: tuple[np.ndarray, ...]) -> _Spoke:
-    """Spoke ``k`` (the reference ray through the midpoint of side ``k``) and its carrier;
-    ``ideal``: the reference's points and cross derivatives along it (:func:`_ideals`, the
-    ``c1`` edge of quad ``k``)."""
-    side = ref.sides[k]
+def _spokes(ref: _Reference, ideals: list[tuple[np.ndarray, ...]]) -> list[_Spoke]:
+    """The spokes (spoke ``k``: the reference ray through the midpoint of side ``k``) and their
+    carriers; ``ideals[k]``: the reference's points and cross derivatives along spoke ``k``
+    (:func:`_ideals`, the ``c1`` edge of quad ``k``). Each spoke's end conditions hold one row
+    of its own (the normal part of its second derivative at the side's midpoint and at the
+    centre), so the fits of all spokes are one stacked solve (:func:`_fit_projected`)."""
     half = np.array([0.5])
-    q = ref.data[k](half)[0]
-    M = side.curve.evaluate(half)[0]
-    nM, HM = (a[0] for a in side.frame(half))
-    T = ref.direction(k, 0.5)
-    L = q[6]
-    d0, dd0n, d1, dd1n = q[0:3], q[3:6] @ nM, L * T, L * L * float(T @ ref.HC @ T)
+    N = ref.N
+    d0 = ref.data[0]
+    q = BSpline.construct_fast(d0.t, np.concatenate([d.c for d in ref.data], axis=1),
+                               d0.k)(half)[0].reshape(N, -1)  # (N, 8)
+    M = evaluate_curves([side.curve for side in ref.sides], half)[:, 0, 0]
+    frames = [side.frame(half) for side in ref.sides]
+    nM = np.stack([f[0][0] for f in frames])
+    HM = np.stack([f[1][0] for f in frames])
+    psi = q[:, 7]
+    T = -(np.cos(psi)[:, None] * ref.e1 + np.sin(psi)[:, None] * ref.e2)
+    L = q[:, 6]
+    d0, dd0n = q[:, 0:3], np.sum(q[:, 3:6] * nM, axis=1)
+    d1, dd1n = L[:, None] * T, L * L * np.einsum("ki,ij,kj->k", T, ref.HC, T)
+    nC = np.broadcast_to(ref.nC, (N, 3))
     ts = _samples(_SPANS)
-    P, D, _ = ideal
-    cons = [(0.0, 0, None, M), (0.0, 1, None, d0), (1.0, 0, None, ref.C), (1.0, 1, None, d1),
-            (0.0, 2, nM, dd0n), (1.0, 2, ref.nC, dd1n)]
-    curve = _fit_constrained(3, _SPANS, ts, P, cons)
-    s1 = _jets(curve, ts, 1)[1]
-    Nid = _unit(D - (np.sum(D * s1, 1) / np.sum(s1 * s1, 1))[:, None] * s1)
+    P = np.stack([x[0] for x in ideals])
+    D = np.stack([x[1] for x in ideals])
+    cons = [(0.0, 0, None, M), (0.0, 1, None, d0), (1.0, 0, None, np.broadcast_to(ref.C, (N, 3))),
+            (1.0, 1, None, d1), (0.0, 2, nM, dd0n), (1.0, 2, nC, dd1n)]
+    curves = _fit_projected(3, _SPANS, ts, P, cons)
+    s1 = _jets(curves, ts, 1)[1].transpose(1, 0, 2)  # (N, m, 3)
+    Nid = _unit(D - (np.sum(D * s1, 2) / np.sum(s1 * s1, 2))[..., None] * s1)
     N0 = _unit(np.cross(d0, nM))
     N1 = _unit(np.cross(d1, ref.nC))
     cons = [(0.0, 0, None, N0), (1.0, 0, None, N1),
-            (0.0, 1, nM, float(d0 @ HM @ N0)), (1.0, 1, ref.nC, float(d1 @ ref.HC @ N1))]
-    return _Spoke(curve, _fit_constrained(2, _SPANS, ts, Nid, cons))
+            (0.0, 1, nM, np.einsum("ki,kij,kj->k", d0, HM, N0)),
+            (1.0, 1, nC, np.einsum("ki,ij,kj->k", d1, ref.HC, N1))]
+    carriers = _fit_projected(2, _SPANS, ts, Nid, cons)
+    return [_Spoke(c, n) for c, n in zip(curves, carriers, strict=True)]
 
 
 # ------------------------------------------------------------------------------------------------
@@ -1556,7 +1611,7 @@ def fill(
     ref = _Reference(sides, C, nC, HC)
     ts = _samples(_SPANS)
     ideal, twists = _ideals(ref, ts)
-    spokes = [_spoke(ref, k, ideal[k]["c1"]) for k in range(N)]
+    spokes = _spokes(ref, [ideal[k]["c1"] for k in range(N)])
 
     pieces = [(_halves(side.curve), _halves(side.N)) for side in sides]
     tangents = _tangent_fields([c[h] for c, _ in pieces for h in (0, 1)])
