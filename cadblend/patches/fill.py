@@ -865,8 +865,8 @@ def _constrained_solver(p: int, spans: int, t: np.ndarray, weight: np.ndarray | 
     constraint rows and design matrix (the fits of every quad share them): the pseudo-inverse
     of the constraints, a basis ``Z`` of their null space, the pseudo-inverse of ``Bk Z`` and
     the (weighted) design matrix ``Bk`` for ``dim`` components. ``kinds`` names the constraint
-    rows: ``(t, order)`` for all components, ``(t, order, vector bytes)`` for one projection;
-    the rows depend on nothing else, so they are built only when the factors are new."""
+    rows, ``(t, order)`` for all components; the rows depend on nothing else (no geometry), so
+    they are built only when the factors are new."""
     key = (p, spans, dim, kinds, t.tobytes(), None if weight is None else weight.tobytes())
     hit = _SOLVERS.get(key)
     if hit is None:
@@ -875,12 +875,8 @@ def _constrained_solver(p: int, spans: int, t: np.ndarray, weight: np.ndarray | 
             B = B * weight[:, None]
         eye = np.eye(dim)
         rows = []
-        for kind in kinds:
-            b = _basis_row(p, spans, kind[0], kind[1])
-            if len(kind) == 2:
-                rows.append(np.kron(b[None, :], eye))
-            else:
-                rows.append(np.outer(b, np.frombuffer(kind[2])).reshape(1, -1))
+        for tc, k in kinds:
+            rows.append(np.kron(_basis_row(p, spans, tc, k)[None, :], eye))
         Ceq = np.concatenate(rows)
         _, sv, Vt = np.linalg.svd(Ceq)
         Z = Vt[int(np.sum(sv > 1e-12 * sv[0])):].T
@@ -893,14 +889,14 @@ def _constrained_solver(p: int, spans: int, t: np.ndarray, weight: np.ndarray | 
 
 
 def _fit_constrained(p: int, spans: int, t: np.ndarray, Y: np.ndarray,
-                     constraints: list[tuple[float, int, np.ndarray | None, Any]],
+                     constraints: list[tuple[float, int, Any]],
                      weight: np.ndarray | None = None) -> BSplineCurve | list[BSplineCurve]:
     """The spline of degree ``p`` on ``spans`` uniform spans (maximal smoothness) closest in
     (``weight``-ed) least squares to the samples ``Y`` at ``t``, subject to exact linear end
     conditions.
 
-    ``constraints``: ``(t, order, vector, value)``: ``c^(order)(t) = value`` (a vector of the
-    dimension of ``Y``) when ``vector`` is None, else ``vector . c^(order)(t) = value``.
+    ``constraints``: ``(t, order, value)``: ``c^(order)(t) = value`` (a vector of the
+    dimension of ``Y``; fits with constraint rows that differ per fit are :func:`_fit_projected`).
     ``Y`` of shape ``(r, m, dim)`` fits ``r`` splines with the same constraint rows at once
     (each value then has a leading axis of ``r``) and returns their list; ``weight`` may then
     be a list of one weight (or None) per fit.
@@ -912,7 +908,7 @@ def _fit_constrained(p: int, spans: int, t: np.ndarray, Y: np.ndarray,
             groups.setdefault(None if w is None else w.tobytes(), []).append(i)
         out: list[Any] = [None] * Y.shape[0]
         for idx in groups.values():
-            sub = [(tc, k, vec, np.asarray(val)[idx]) for tc, k, vec, val in constraints]
+            sub = [(tc, k, np.asarray(val)[idx]) for tc, k, val in constraints]
             for i, c in zip(idx, _fit_constrained(p, spans, t, Y[idx], sub, weight[idx[0]]),
                             strict=True):
                 out[i] = c
@@ -921,9 +917,8 @@ def _fit_constrained(p: int, spans: int, t: np.ndarray, Y: np.ndarray,
     knots = _basis(p, spans)[0]
     n = knots.size - p - 1
     kinds, vals = [], []
-    for tc, k, vec, val in constraints:
-        kinds.append((float(tc), k) if vec is None
-                     else (float(tc), k, np.asarray(vec, dtype=float).tobytes()))
+    for tc, k, val in constraints:
+        kinds.append((float(tc), k))
         vals.append(np.asarray(val, dtype=float).reshape(r, -1))
     Cp, Z, BZp, Bk = _constrained_solver(p, spans, t, weight, dim, tuple(kinds))
     deq = np.concatenate(vals, axis=1)  # (r, rows)
@@ -1125,9 +1120,9 @@ def _ab_fit(ab_ideal: np.ndarray, ts: np.ndarray, weights: list, values: np.ndar
     """The cubics ``a, b`` of several edges closest to their ideal ones (``ab_ideal``, at
     ``ts``), with the edges' end values ``values`` (edge, end, ``[a, b]``) and, when given, end
     slopes ``slopes``; one stacked fit per fit weight."""
-    cons = [(float(end), 0, None, values[:, end]) for end in (0, 1)]
+    cons = [(float(end), 0, values[:, end]) for end in (0, 1)]
     if slopes is not None:
-        cons += [(float(end), 1, None, slopes[:, end]) for end in (0, 1)]
+        cons += [(float(end), 1, slopes[:, end]) for end in (0, 1)]
     return _fit_constrained(3, _SPANS, ts, ab_ideal, cons, weights)
 
 
@@ -1286,11 +1281,11 @@ def _second_fields(quad_edges: list[dict[str, _Edge]], d: list[dict[str, BSpline
     Y = np.stack([e.ideal_dd for e in es])
     weights = [e.weight for e in es]
     # c(end) = the other edge's S_uu/S_vv (i = 0), c'(end) = its cross field's (i = 1)
-    cons = [(float(end), i, None, J[i][:, oi[end], oe[end]].reshape(r, -1))
+    cons = [(float(end), i, J[i][:, oi[end], oe[end]].reshape(r, -1))
             for end in (0, 1) for i in (0, 1)]
     first = _fit_constrained(5, _SPANS, ts, Y, cons, weights)
     second = np.moveaxis(_jets(first, x01, 2)[2], 1, 0).reshape(Q, ne, 2, -1)
-    extra = [(float(end), 2, None,
+    extra = [(float(end), 2,
               (0.5 * (second[:, :, end] + second[:, oi[end], oe[end]])).reshape(r, -1))
              for end in (0, 1)]
     it = iter(_fit_constrained(5, _SPANS, ts, Y, cons + extra, weights))
