@@ -44,6 +44,7 @@ import numpy as np
 from .. import tolerance
 from ..errors import CadblendError, InputError
 from ..nurbs import BSplineSurface, Fidelity, _rational_derivs_2d, basis_derivatives
+from ..nurbs.spline import tensor_derivatives
 from ._convert import (
     assemble_spline,
     bernstein_basis,
@@ -488,8 +489,7 @@ def surface_jets(s: BSplineSurface, u: np.ndarray, v: np.ndarray, du: int, dv: i
     iv = sv[:, None] - pv + np.arange(pv + 1)
     src = s.homogeneous if s.is_rational else s.poles
     local = src[iu[:, :, None], iv[:, None, :]]
-    tmp = np.einsum("kmi,mijd->kmjd", Nu, local)
-    A = np.einsum("kmjd,lmj->klmd", tmp, Nv)
+    A = tensor_derivatives(Nu, local, Nv)
     return _rational_derivs_2d(A) if s.is_rational else A
 
 

@@ -19,7 +19,7 @@ from scipy.interpolate import BSpline
 from .basis import basis_derivatives, find_span
 from .curve import BSplineCurve
 from .evaluator import derivative_poles
-from .spline import _rational_derivs, _rational_derivs_2d
+from .spline import _rational_derivs, _rational_derivs_2d, tensor_derivatives
 from .surface import BSplineSurface
 
 __all__ = ["evaluate_curves", "homogeneous_tables", "same_spaces", "evaluate_grids",
@@ -138,7 +138,7 @@ def stacked_derivatives(surfaces: Sequence[BSplineSurface], u: np.ndarray, v: np
         iu = su[:, None] - pu + np.arange(pu + 1)
         iv = sv[:, None] - pv + np.arange(pv + 1)
         local = src[qi[:, None, None], iu[:, :, None], iv[:, None, :]]  # (G m, pu+1, pv+1, d)
-        A = np.einsum("kmjd,lmj->klmd", np.einsum("kmi,mijd->kmjd", Nu, local), Nv)
+        A = tensor_derivatives(Nu, local, Nv)
         rows = (np.asarray(g)[:, None] * m + np.arange(m)).ravel()
         D[:, :, rows] = _rational_derivs_2d(A, n) if rational else A
     return D

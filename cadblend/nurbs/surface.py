@@ -45,7 +45,14 @@ from .basis import (
 from .curve import BSplineCurve
 from .evaluator import POWER_MAX_DEGREE, SurfaceEvaluator
 from .fidelity import Fidelity
-from .spline import _check_periodic, _check_poles, _check_weights, _rational_derivs_2d, _Spline
+from .spline import (
+    _check_periodic,
+    _check_poles,
+    _check_weights,
+    _rational_derivs_2d,
+    _Spline,
+    tensor_derivatives,
+)
 
 __all__ = ["BSplineSurface", "PatchSet", "make_compatible_surfaces"]
 
@@ -234,8 +241,7 @@ class BSplineSurface(_Spline):
         iv = sv[:, None] - pv + np.arange(pv + 1)
         src = self.poles if self.weights is None else self.homogeneous
         local = src[iu[:, :, None], iv[:, None, :]]  # (m, pu+1, pv+1, D)
-        tmp = np.einsum("kmi,mijd->kmjd", Nu, local)
-        A = np.einsum("kmjd,lmj->klmd", tmp, Nv)
+        A = tensor_derivatives(Nu, local, Nv)
         if self.weights is not None:
             return _rational_derivs_2d(A, total)  # forms only the partials asked for
         if total is not None and total < ndu + ndv:  # the polynomial ones cost one product
