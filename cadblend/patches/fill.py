@@ -767,21 +767,25 @@ class _Reference:
         return -(np.cos(psi) * self.e1 + np.sin(psi) * self.e2)
 
     def __call__(self, X: np.ndarray) -> np.ndarray:
-        rho = np.linalg.norm(X, axis=1)
+        """The map at domain points ``X`` (``(m, 2)``); the points are taken in the order of
+        their sectors, so that each side's splines are evaluated on one contiguous run."""
         phi = np.mod(np.arctan2(X[:, 1], X[:, 0]) - self.angles[0], 2 * np.pi) + self.angles[0]
         j = np.clip(np.searchsorted(self.angles, phi, side="right") - 1, 0, self.N - 1)
-        q, B = np.empty((X.shape[0], 8)), np.empty((X.shape[0], 3))
-        for k in range(self.N):
-            m = j == k
-            if np.any(m):
-                t = np.clip(self.inverse[k](phi[m]), 0.0, 1.0)
-                q[m] = self.data[k](t)
-                B[m] = self.sides[k].curve.evaluate(t)
+        order = np.argsort(j, kind="stable")
+        phi, X = phi[order], X[order]
+        cuts = np.cumsum(np.bincount(j, minlength=self.N))[:-1]
+        ts = [np.clip(f(x), 0.0, 1.0) for f, x in zip(self.inverse, np.split(phi, cuts),
+                                                       strict=True)]
+        q = np.concatenate([f(t) for f, t in zip(self.data, ts, strict=True)])
+        B = np.concatenate([s.curve.evaluate(t) for s, t in zip(self.sides, ts, strict=True)])
         L = q[:, 6]
         T = -(np.cos(phi)[:, None] * self.e1 + np.sin(phi)[:, None] * self.e2)
         kC = np.einsum("mi,ij,mj->m", T, self.HC, T)
-        return _quintic_hermite(B, q[:, 0:3], q[:, 3:6], self.C, L[:, None] * T,
-                                (L * L * kC)[:, None] * self.nC, 1.0 - rho / L)
+        out = np.empty_like(B)
+        out[order] = _quintic_hermite(B, q[:, 0:3], q[:, 3:6], self.C, L[:, None] * T,
+                                      (L * L * kC)[:, None] * self.nC,
+                                      1.0 - np.linalg.norm(X, axis=1) / L)
+        return out
 
     def quad_domain(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
         """The bilinear Coons maps of all domain quads at ``(u[i], v[i])``: ``(N, len(u), 2)``.
