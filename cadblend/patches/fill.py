@@ -648,19 +648,30 @@ def _centre(M, n, H, C0, size):
 # ------------------------------------------------------------------------------------------------
 
 
-def _quintic_hermite(p0, d0, dd0, p1, d1, dd1, t):
+#: the quintic Hermite basis h0..h5 (columns: p0, d0, dd0, dd1, d1, p1) in powers t^0..t^5
+_HERMITE5 = np.array([[1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                      [0.0, 1.0, 0.0, 0.0, 0.0, 0.0],
+                      [0.0, 0.0, 0.5, 0.0, 0.0, 0.0],
+                      [-10.0, -6.0, -1.5, 0.5, -4.0, 10.0],
+                      [15.0, 8.0, 1.5, -1.0, 7.0, -15.0],
+                      [-6.0, -3.0, -0.5, 0.5, -3.0, 6.0]])
+
+
+def _quintic_hermite(p0, d0, dd0, p1, d1, dd1, t, s1=None, ss1=None):
     """The quintic Hermite interpolant of point, first and second derivative at 0 and 1
-    (arrays of rows, one per parameter in ``t``)."""
-    t = np.asarray(t, dtype=float)[:, None]
-    t2, t3 = t * t, t**3
-    t4, t5 = t3 * t, t3 * t2
-    h0 = 1 - 10 * t3 + 15 * t4 - 6 * t5
-    h1 = t - 6 * t3 + 8 * t4 - 3 * t5
-    h2 = 0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5
-    h3 = 0.5 * t3 - t4 + 0.5 * t5
-    h4 = -4 * t3 + 7 * t4 - 3 * t5
-    h5 = 10 * t3 - 15 * t4 + 6 * t5
-    return h0 * p0 + h1 * d0 + h2 * dd0 + h3 * dd1 + h4 * d1 + h5 * p1
+    (arrays of rows, one per parameter in ``t``; a row may be one vector for all). With
+    ``s1``/``ss1`` (one number per parameter) the end derivatives are ``s1 d1`` and
+    ``ss1 dd1``."""
+    t = np.asarray(t, dtype=float)
+    t2 = t * t
+    t3 = t2 * t
+    H = np.stack([np.ones_like(t), t, t2, t3, t3 * t, t3 * t2], axis=1) @ _HERMITE5
+    if s1 is not None:
+        H[:, 4] *= s1
+    if ss1 is not None:
+        H[:, 3] *= ss1
+    return (H[:, 0:1] * p0 + H[:, 1:2] * d0 + H[:, 2:3] * dd0 + H[:, 3:4] * dd1
+            + H[:, 4:5] * d1 + H[:, 5:6] * p1)
 
 
 def _radial_data(B, n, H, C, nC):
@@ -720,6 +731,7 @@ class _Reference:
         e1 = _unit(-T[0, 0] + (T[0, 0] @ nC) * nC)
         e2 = np.cross(nC, e1)
         self.e1, self.e2 = e1, e2
+        self._form = np.array([e1 @ HC @ e1, e1 @ HC @ e2, e2 @ HC @ e2])
         psis = np.unwrap(np.arctan2(-(T @ e2), -(T @ e1)), axis=1)
         # make the angles increase around the loop from 0, each side continuing the last
         for j in range(1, N):
@@ -779,12 +791,13 @@ class _Reference:
         q = np.concatenate([f(t) for f, t in zip(self.data, ts, strict=True)])
         B = np.concatenate([s.curve.evaluate(t) for s, t in zip(self.sides, ts, strict=True)])
         L = q[:, 6]
-        T = -(np.cos(phi)[:, None] * self.e1 + np.sin(phi)[:, None] * self.e2)
-        kC = np.einsum("mi,ij,mj->m", T, self.HC, T)
+        c, s = np.cos(phi), np.sin(phi)
+        T = -(c[:, None] * self.e1 + s[:, None] * self.e2)
+        h = self._form  # II_C(T, T) = c^2 h11 + 2 c s h12 + s^2 h22
+        kC = c * (c * h[0] + 2.0 * s * h[1]) + s * s * h[2]
         out = np.empty_like(B)
-        out[order] = _quintic_hermite(B, q[:, 0:3], q[:, 3:6], self.C, L[:, None] * T,
-                                      (L * L * kC)[:, None] * self.nC,
-                                      1.0 - np.linalg.norm(X, axis=1) / L)
+        out[order] = _quintic_hermite(B, q[:, 0:3], q[:, 3:6], self.C, T, self.nC,
+                                      1.0 - np.linalg.norm(X, axis=1) / L, L, L * L * kC)
         return out
 
     def quad_domain(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
