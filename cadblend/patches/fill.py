@@ -1358,20 +1358,19 @@ def _read_sides(curves: list[BSplineCurve], surfaces: list[BSplineSurface],
 
 def _fill_normals(sides: list[_Side], inward: np.ndarray) -> np.ndarray:
     """Per side: +1 where the fill (normal = loop tangent x inward direction) agrees with the
-    neighbour's normal at the curve's middle, -1 where it does not."""
-    out = []
+    neighbour's normal at the curve's middle, -1 where it does not (all curves evaluated at
+    once)."""
     t = np.array([0.5])
-    for side in sides:
-        n = side.frame(t)[0][0]  # the neighbour's own normal: the side's sign is still +1
-        p, d = side.curve.evaluate(t)[0], side.curve.evaluate(t, 1)[0]
-        out.append(float(np.sign(np.cross(d, inward - p) @ n)))
-    return np.array(out)
+    # the neighbours' own normals: the sides' signs are still +1
+    n = np.stack([side.frame(t)[0][0] for side in sides])
+    D = evaluate_curves([side.curve for side in sides], t, 1)[:, :, 0]
+    return np.sign(np.sum(np.cross(D[:, 1], inward - D[:, 0]) * n, axis=1))
 
 
 def _orient(sides: list[_Side], order: list[tuple[int, bool]]
             ) -> tuple[list[_Side], list[tuple[int, bool]]]:
     """Run the loop so that the fill's normals continue the neighbours' (by majority)."""
-    inward = np.mean([s.curve.evaluate(_T).mean(axis=0) for s in sides], axis=0)
+    inward = evaluate_curves([s.curve for s in sides], _T)[:, 0].mean(axis=(0, 1))
     if np.sum(_fill_normals(sides, inward)) >= 0:
         return sides, order
     out = []
