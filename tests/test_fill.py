@@ -301,3 +301,11 @@ def test_projection_onto_several_surfaces_matches_one_at_a_time():
         assert np.max(np.abs(D[q] - d1)) <= 1e-14
     U2, V2, _ = project_to_surfaces(surfaces, pts, (U + 1e-4, V - 1e-4))
     assert np.max(np.abs(U2 - U)) <= 1e-12 and np.max(np.abs(V2 - V)) <= 1e-12
+    # the derivative tables it returns are those at the closest points, settled or not
+    from cadblend.nurbs.stacked import stacked_derivatives
+
+    for g in ((U + 1e-4, V - 1e-4), (U, V)):
+        U3, V3, _, D = project_to_surfaces(surfaces, pts, g, jets=True)
+        ref = stacked_derivatives(surfaces, U3, V3, 2)
+        for k, l in ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2)):
+            assert np.max(np.abs(D[k, l] - ref[k, l])) <= 1e-12 * max(1.0, np.abs(ref[k, l]).max())

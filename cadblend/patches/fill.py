@@ -1375,7 +1375,7 @@ def _read_sides(curves: list[BSplineCurve], surfaces: list[BSplineSurface],
     """The loop members on [0, 1] with their neighbours; checks that each neighbour touches its
     curve. All sides are projected on their neighbours at once: the samples ``_T`` from sample
     grids, then every parameter set of ``_PARAM_SETS`` by Newton from them; the neighbours'
-    frames at ``_FRAME_SETS`` follow in one evaluation."""
+    frames there come from that projection's derivative tables."""
     cs, Fs = [], []
     for i, flip in order:
         c = curves[i].reparametrize(0.0, 1.0)
@@ -1389,19 +1389,16 @@ def _read_sides(curves: list[BSplineCurve], surfaces: list[BSplineSurface],
     tt = np.concatenate(_PARAM_SETS)
     guess = (np.stack([np.interp(tt, _T, x.s) for x in sides]),
              np.stack([np.interp(tt, _T, x.w) for x in sides]))
-    su, sw, _ = project_to_surfaces(Fs, np.stack([c.curve.evaluate(tt) for c in sides]), guess)
+    su, sw, _, D = project_to_surfaces(Fs, np.stack([c.curve.evaluate(tt) for c in sides]),
+                                       guess, jets=True)
     for side, a, b in zip(sides, su, sw, strict=True):
         _store_sets(side, _PARAM_SETS, a, b)
-    ft = np.concatenate(_FRAME_SETS)
-    u = np.stack([np.concatenate([side.params[x.tobytes()][0] for x in _FRAME_SETS])
-                  for side in sides])
-    v = np.stack([np.concatenate([side.params[x.tobytes()][1] for x in _FRAME_SETS])
-                  for side in sides])
-    n, H = _forms(stacked_derivatives(Fs, u, v, 2))
-    n, H = n.reshape(len(sides), ft.size, 3), H.reshape(len(sides), ft.size, 3, 3)
-    cuts = np.cumsum([x.size for x in _FRAME_SETS])[:-1]
+    # the frames at every parameter set, from the projection's derivative tables there
+    n, H = _forms(D)
+    n, H = n.reshape(len(sides), tt.size, 3), H.reshape(len(sides), tt.size, 3, 3)
+    cuts = np.cumsum([x.size for x in _PARAM_SETS])[:-1]
     for side, ns, Hs in zip(sides, n, H, strict=True):
-        for x, nx, Hx in zip(_FRAME_SETS, np.split(ns, cuts), np.split(Hs, cuts), strict=True):
+        for x, nx, Hx in zip(_PARAM_SETS, np.split(ns, cuts), np.split(Hs, cuts), strict=True):
             side.jets[x.tobytes()] = (nx, Hx)
     return sides
 

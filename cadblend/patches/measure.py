@@ -248,11 +248,14 @@ _NB = np.arange(-1, 2)
 
 def _newton(derivs: Callable[[np.ndarray, np.ndarray], np.ndarray], p: np.ndarray,
             u: np.ndarray, v: np.ndarray, bounds: tuple[Any, Any, Any, Any], done: Any
-            ) -> tuple[np.ndarray, np.ndarray]:
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
     """Vectorised Newton on ``|S(u, v) - p|^2`` (Gauss-Newton where the Hessian is not positive
     definite), clamped to the domain ``bounds = (u0, u1, v0, v1)`` (scalars or per point);
     ``derivs(u, v)`` gives the derivative table ``D[k, l]`` (``k + l <= 2``) at the points;
-    stops when every step is below ``done`` (scalar or per point) or is foreseen to be."""
+    stops when every step is below ``done`` (scalar or per point) or is foreseen to be.
+
+    Returns ``(u, v, D, settled)``: ``D`` the last table evaluated; ``settled`` when the last
+    step was below ``done`` everywhere, so that ``D`` is the table at ``(u, v)`` to round-off."""
     u0, u1, v0, v1 = bounds
     last = None
     for _ in range(40):
@@ -278,7 +281,7 @@ def _newton(derivs: Callable[[np.ndarray, np.ndarray], np.ndarray], p: np.ndarra
         step = np.maximum(np.abs(un - u), np.abs(vn - v))
         u, v = un, vn
         if np.all(step <= done):
-            break
+            return u, v, D, True
         # the next step, foreseen from the contraction of this one against the last (an upper
         # bound for Newton's quadratic convergence, exact for a linear one): below the
         # threshold everywhere, the iterate is already converged to round-off
@@ -287,7 +290,7 @@ def _newton(derivs: Callable[[np.ndarray, np.ndarray], np.ndarray], p: np.ndarra
             if float(np.max(ratio)) <= 0.1 and np.all(step * ratio <= 0.5 * done):
                 break
         last = step
-    return u, v
+    return u, v, D, False
 
 
 def project_to_surface(
@@ -315,22 +318,24 @@ def project_to_surface(
                                                  total=2)
         return surface.derivatives(u, v, 2)
 
-    u, v = _newton(derivs, p, u, v, (u0, u1, v0, v1), 1e-15 * max(u1 - u0, v1 - v0))
+    u, v, _, _ = _newton(derivs, p, u, v, (u0, u1, v0, v1), 1e-15 * max(u1 - u0, v1 - v0))
     dist = np.linalg.norm(surface.evaluate(u, v) - p, axis=1)
     return u, v, dist
 
 
 def project_to_surfaces(
     surfaces: Sequence[BSplineSurface], points: np.ndarray,
-    guess: tuple[np.ndarray, np.ndarray] | None = None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    guess: tuple[np.ndarray, np.ndarray] | None = None, jets: bool = False,
+) -> tuple[np.ndarray, ...]:
     """:func:`project_to_surface` of the points ``points[q]`` on ``surfaces[q]`` for several
     surfaces at once (``points``: ``(len(surfaces), m, dim)``; ``guess``: two ``(len(surfaces),
     m)`` arrays): one Newton iteration for all of them, each step one stacked evaluation of the
     surfaces that share their spaces (:func:`~cadblend.nurbs.stacked.stacked_derivatives`).
 
     Returns:
-        ``(u, v, distance)``, arrays ``(len(surfaces), m)``.
+        ``(u, v, distance)``, arrays ``(len(surfaces), m)``; with ``jets`` also the derivative
+        table ``D[k, l]`` (``k + l <= 2``, ``(3, 3, len(surfaces) * m, dim)``) at the closest
+        points (the last Newton step's when it settled there, else evaluated again).
     """
     Q = len(surfaces)
     p = np.asarray(points, dtype=float)
@@ -348,10 +353,13 @@ def project_to_surfaces(
         return stacked_derivatives(surfaces, u.reshape(Q, m), v.reshape(Q, m), 2)
 
     pf = p.reshape(Q * m, -1)
-    u, v = _newton(derivs, pf, u.ravel(), v.ravel(), bounds, done)
+    u, v, D, settled = _newton(derivs, pf, u.ravel(), v.ravel(), bounds, done)
+    if not settled:
+        D = derivs(u, v) if jets else stacked_derivatives(surfaces, u.reshape(Q, m),
+                                                          v.reshape(Q, m), 0)
+    dist = np.linalg.norm(D[0, 0] - pf, axis=1).reshape(Q, m)
     u, v = u.reshape(Q, m), v.reshape(Q, m)
-    dist = np.linalg.norm(stacked_derivatives(surfaces, u, v, 0)[0, 0] - pf, axis=1)
-    return u, v, dist.reshape(Q, m)
+    return (u, v, dist, D) if jets else (u, v, dist)
 
 
 def lies_on(
