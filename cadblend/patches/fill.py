@@ -1033,6 +1033,7 @@ def _samples(spans: int) -> np.ndarray:
 class _Spoke:
     curve: BSplineCurve  # from M_k (t=0) to C (t=1)
     N: BSplineCurve  # carrier: tangent-plane field transversal to the spoke
+    T: BSplineCurve  # its derivative (the tangent field of both quads beside it)
 
 
 def _spokes(ref: _Reference, ideals: list[tuple[np.ndarray, ...]]) -> list[_Spoke]:
@@ -1070,7 +1071,7 @@ def _spokes(ref: _Reference, ideals: list[tuple[np.ndarray, ...]]) -> list[_Spok
             (0.0, 1, nM, np.einsum("ki,kij,kj->k", d0, HM, N0)),
             (1.0, 1, nC, np.einsum("ki,ij,kj->k", d1, ref.HC, N1))]
     carriers = _fit_projected(2, _SPANS, ts, Nid, cons)
-    return [_Spoke(c, n) for c, n in zip(curves, carriers, strict=True)]
+    return [_Spoke(c, n, derivative_curve(c)) for c, n in zip(curves, carriers, strict=True)]
 
 
 # ------------------------------------------------------------------------------------------------
@@ -1096,26 +1097,26 @@ class _Edge:
 
 
 def _quad_edges(k: int, halves: list, spokes: list[_Spoke], ideal: dict[str, tuple],
-                ts: np.ndarray) -> dict[str, _Edge]:
+                ts: np.ndarray, corner: bool) -> dict[str, _Edge]:
     """The four edges of quad ``k`` (module docstring): ``g0`` the first half of loop curve
     ``k``, ``c0`` the second half of curve ``k - 1`` (reversed), ``c1`` spoke ``k``, ``g1`` spoke
-    ``k - 1``, with their carriers, tangent fields and the reference's cross data ``ideal``."""
+    ``k - 1``, with their carriers, tangent fields and the reference's cross data ``ideal``;
+    ``corner``: the loop turns by more than ``_FLAT_VERTEX`` at the quad's boundary vertex."""
     (g0, Ng0, Tg0), _ = halves[k]
     _, (c0r, Nc0r, Tc0r) = halves[k - 1]
     c0, Nc0 = c0r.reversed(), Nc0r.reversed()
     Tc0 = Tc0r.reversed()
-    Tc0 = BSplineCurve(Tc0.degree, Tc0.knots, -Tc0.poles)
+    Tc0 = BSplineCurve._trusted(Tc0.degree, Tc0.knots, -Tc0.poles)
     s_k, s_p = spokes[k], spokes[k - 1]
     edges = {
         "g0": _Edge("g0", g0, Ng0, Tg0, 1.0),
         "c0": _Edge("c0", c0, Nc0, Tc0, 1.0),
-        "c1": _Edge("c1", s_k.curve, s_k.N, derivative_curve(s_k.curve), 1.0),
-        "g1": _Edge("g1", s_p.curve, s_p.N, derivative_curve(s_p.curve), -1.0),
+        "c1": _Edge("c1", s_k.curve, s_k.N, s_k.T, 1.0),
+        "g1": _Edge("g1", s_p.curve, s_p.N, s_p.T, -1.0),
     }
     for nm, e in edges.items():
         _, e.ideal_d, e.ideal_dd = ideal[nm]
-    ta, tb = _jets(g0, [0.0], 1)[1, 0], _jets(c0, [0.0], 1)[1, 0]
-    if np.arctan2(np.linalg.norm(np.cross(ta, tb)), -(ta @ tb)) > _FLAT_VERTEX:
+    if corner:
         # a real corner: two sides with different radial data meet along the vertex ray, the
         # reference is kinked there; fit the boundary halves away from it
         w = np.clip(ts / _CORNER_REACH, 0.0, 1.0) ** 2
@@ -1160,14 +1161,19 @@ def _solve_quads(quad_edges: list[dict[str, _Edge]],
     Q, ne = len(quad_edges), len(names)
     es = [q[nm] for q in quad_edges for nm in names]  # edge i of quad k at ne * k + i
     r = len(es)
-    der = evaluate_curves([e.curve for e in es], x01, 1)[:, 1].reshape(Q, ne, 2, -1)
-    NT = evaluate_curves([e.N for e in es] + [e.T for e in es], tt, 1)  # (2r, 2, 2 + m, 3)
-    Nj, Tj = NT[:r], NT[r:]
+    J = evaluate_curves([e.curve for e in es] + [e.N for e in es] + [e.T for e in es], tt, 1)
+    der = J[:r, 1, :2].reshape(Q, ne, 2, -1)  # the edges' tangents at their ends
+    Nj, Tj = J[r:2 * r], J[2 * r:]  # (r, 2, 2 + m, 3)
     G = np.stack([Nj[:, 0], Tj[:, 0]], axis=-1)  # (r, 2 + m, 3, 2): [N, T] at ends, samples
     Gt = np.swapaxes(G, -1, -2)
-    try:  # their pseudo-inverses (N, T independent: normal equations)
-        Gp = np.linalg.solve(Gt @ G, Gt)
-    except np.linalg.LinAlgError:  # a carrier along its tangent somewhere: least norm
+    # their pseudo-inverses (N, T independent: the normal equations, a 2x2 inverse in closed
+    # form); a carrier along its tangent somewhere: least norm
+    g = Gt @ G
+    det = g[..., 0, 0] * g[..., 1, 1] - g[..., 0, 1] * g[..., 1, 0]
+    if np.all(det > 0.0):
+        adj = np.stack([g[..., 1, 1], -g[..., 0, 1], -g[..., 1, 0], g[..., 0, 0]], axis=-1)
+        Gp = (adj / det[..., None]).reshape(g.shape) @ Gt
+    else:
         Gp = np.linalg.pinv(G)
     A, Ap = G[:, :2], Gp[:, :2]
     oi = np.array([[names.index(_OTHER[nm, end][0]) for end in (0, 1)] for nm in names])
@@ -1628,7 +1634,13 @@ def fill(
     tangents = _tangent_fields([c[h] for c, _ in pieces for h in (0, 1)])
     halves = [tuple((c[h], n[h], tangents[2 * k + h]) for h in (0, 1))
               for k, (c, n) in enumerate(pieces)]
-    quad_edges = [_quad_edges(k, halves, spokes, ideal[k], ts) for k in range(N)]
+    # the turn of the loop at each boundary vertex: curve k leaves it, curve k - 1 arrives
+    ends = evaluate_curves([h[0][0] for h in halves] + [h[1][0] for h in halves],
+                           np.array([0.0, 1.0]), 1)[:, 1]
+    ta, tb = ends[:N, 0], np.roll(ends[N:, 1], 1, axis=0)
+    turn = np.arctan2(np.linalg.norm(np.cross(ta, tb), axis=1), np.sum(ta * tb, axis=1))
+    quad_edges = [_quad_edges(k, halves, spokes, ideal[k], ts, bool(turn[k] > _FLAT_VERTEX))
+                  for k in range(N)]
     mismatch = {}
     for k, (edges, mm) in enumerate(zip(quad_edges, _solve_quads(quad_edges, twists, tol),
                                         strict=True)):
