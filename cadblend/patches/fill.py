@@ -1264,9 +1264,9 @@ def _cross_fields(quad_edges: list[dict[str, _Edge]]) -> list[dict[str, BSplineC
     groups: dict[tuple, list[int]] = {}
     spaces: dict[tuple, SplineSpace] = {}
     for i, (_, e) in enumerate(es):
-        sN, sT = SplineSpace.of_curve(e.N), SplineSpace.of_curve(e.T)
-        key = sN.key() + sT.key()
+        key = tuple((c.degree, c.knots.tobytes(), c.domain) for c in (e.N, e.T))
         if key not in spaces:
+            sN, sT = SplineSpace.of_curve(e.N), SplineSpace.of_curve(e.T)
             spaces[key] = union([product(sa, sN), product(sa, sT)])
         groups.setdefault(key, []).append(i)
     out: list[Any] = [None] * len(es)
@@ -1277,9 +1277,10 @@ def _cross_fields(quad_edges: list[dict[str, _Edge]]) -> list[dict[str, BSplineC
         NT = evaluate_curves([es[i][1].N for i in idx] + [es[i][1].T for i in idx], x)
         NT = NT[:, 0].transpose(1, 0, 2)  # (n, 2 g, dim)
         V = ab[:, :, :1] * NT[:, :g] + ab[:, :, 1:] * NT[:, g:]  # (n, g, dim)
-        coef = target.represent(V.reshape(x.size, -1)).reshape(V.shape)
+        coef = target.represent(V.reshape(x.size, -1)).reshape(V.shape).transpose(1, 0, 2)
+        coef = np.ascontiguousarray(coef)  # finite poles of the target space: no checks
         for j, i in enumerate(idx):
-            out[i] = target.curve(coef[:, j])
+            out[i] = BSplineCurve._trusted(target.degree, target.knots.copy(), coef[j])
     it = iter(out)
     return [{nm: next(it) for nm in q} for q in quad_edges]
 
