@@ -102,8 +102,9 @@ def evaluate_grids(surfaces: Sequence[BSplineSurface], u: np.ndarray, v: np.ndar
     out = np.empty((len(surfaces), u.size, v.size, surfaces[0].dim))
     for (pu, pv, rational, _, _), g in same_spaces(surfaces).items():
         S0 = surfaces[g[0]]
-        Bu = BSpline.design_matrix(u, S0.knots_u, pu).toarray()
-        Bv = BSpline.design_matrix(v, S0.knots_v, pv).toarray()
+        # dense basis tables: the basis as one vector-valued spline (no sparse matrix built)
+        Bu = BSpline.construct_fast(S0.knots_u, np.eye(S0.nu), pu)(u)
+        Bv = BSpline.construct_fast(S0.knots_v, np.eye(S0.nv), pv)(v)
         src = np.stack([surfaces[q].homogeneous if rational else surfaces[q].poles for q in g])
         G, nu, nv, d = src.shape
         A = np.matmul(Bu, src.reshape(G, nu, nv * d)).reshape(G, u.size, nv, d)

@@ -32,6 +32,7 @@ from scipy.interpolate import BSpline
 from .. import tolerance
 from ..errors import ExactnessError, GeometryError, InputError
 from ..nurbs import BSplineCurve, BSplineSurface
+from ..nurbs.basis import _check_knots
 from ..nurbs.stacked import evaluate_curves, homogeneous_tables
 from .spline_space import SplineSpace, product, union
 
@@ -127,7 +128,7 @@ def unit_curve(c: BSplineCurve) -> BSplineCurve:
 
 
 def _weight_function(c: BSplineCurve) -> BSplineCurve:
-    return BSplineCurve(c.degree, c.knots, c.weights[:, None])
+    return BSplineCurve._trusted(c.degree, c.knots, c.weights[:, None])  # a curve's: valid
 
 
 def _same_denominator(a: BSplineCurve, b: BSplineCurve) -> bool:
@@ -231,12 +232,17 @@ def _columns(plan: _Plan, blends: Sequence[Blend], P: np.ndarray, fx: np.ndarray
     ``w (G, K, m)`` each rational curve's own weight function, ``bx (L, m)`` the blends'
     numerators. Returns ``(G, m, columns)``."""
 
+    products: dict[int | None, np.ndarray] = {}
+
     def D(skip: int | None = None) -> np.ndarray:
-        out = np.ones(fx.shape[::2])
-        for j in range(fx.shape[1]):
-            if j != skip:
-                out = out * fx[:, j]
-        return out
+        """The product of the denominators but ``skip`` (each formed once)."""
+        if skip not in products:
+            out = np.ones(fx.shape[::2])
+            for j in range(fx.shape[1]):
+                if j != skip:
+                    out = out * fx[:, j]
+            products[skip] = out
+        return products[skip]
 
     cols = []
     for i, j in enumerate(plan.den_of):
@@ -393,13 +399,20 @@ def _sum_surface(U: Direction, V: Direction, N: np.ndarray, name: str) -> BSplin
     """The surface of the homogeneous boolean-sum poles ``N`` (the denominators' tensor product
     are its weights)."""
     su, sv = U.space, V.space
-    if U.den is None and V.den is None:
-        return BSplineSurface(su.degree, sv.degree, su.knots, sv.knots, N, name=name)
-    Du = np.ones(N.shape[0]) if U.den is None else U.den
-    Dv = np.ones(N.shape[1]) if V.den is None else V.den
-    W = np.outer(Du, Dv)
-    return BSplineSurface(su.degree, sv.degree, su.knots, sv.knots, N / W[..., None], W,
-                          name=name)
+    W = None
+    if U.den is not None or V.den is not None:
+        Du = np.ones(N.shape[0]) if U.den is None else U.den
+        Dv = np.ones(N.shape[1]) if V.den is None else V.den
+        W = np.outer(Du, Dv)
+        N = N / W[..., None]
+    # the spaces' knot vectors (checked once each, then cached) and finite poles, positive
+    # weights: the arrays are valid and the surface is made without the constructor's copies
+    if (N.ndim == 3 and N.shape[:2] == (su.n, sv.n) and 1 <= N.shape[2] <= 4
+            and np.isfinite(N).all() and (W is None or W.min() > 0)):
+        ku = _check_knots(su.knots, su.degree, su.n, f"{name} (u knots)")
+        kv = _check_knots(sv.knots, sv.degree, sv.n, f"{name} (v knots)")
+        return BSplineSurface._trusted(su.degree, sv.degree, ku, kv, N, W)
+    return BSplineSurface(su.degree, sv.degree, su.knots, sv.knots, N, W, name=name)
 
 
 def boolean_sums(
