@@ -1459,6 +1459,19 @@ def _normal_curvatures(X: np.ndarray, H: np.ndarray) -> np.ndarray:
     return np.einsum("mi,mij,mj->m", X, H, X)
 
 
+@functools.lru_cache(maxsize=64)
+def _edge_basis(knots: bytes, p: int) -> np.ndarray:
+    """The dense basis of degree ``p`` on ``knots`` and its first two derivatives at the edge
+    samples :func:`_measure_t` and then at the ends 0, 1: ``(3, m + 2, n)`` (the quads of every
+    fill of one kind share their spaces: kept, read-only)."""
+    kn = np.frombuffer(knots, dtype=float)
+    x = np.concatenate([_measure_t(), [0.0, 1.0]])
+    b = BSpline.construct_fast(kn, np.eye(kn.size - p - 1), p)
+    B = np.stack([b(x, k) for k in range(3)])
+    B.flags.writeable = False
+    return B
+
+
 def _measure(quads, sides, C, nC, order, mismatch, size) -> FillReport:
     """Normal angles, gaps and normal-curvature jumps across every boundary curve and spoke,
     sampled at interior points of each edge: all quads are evaluated in one pass, on all four
@@ -1469,13 +1482,10 @@ def _measure(quads, sides, C, nC, order, mismatch, size) -> FillReport:
     # per quad, its edges v = 0, u = 0, u = 1, v = 1 (in that order, m points each): the quads
     # of one space share the dense basis tables at t and at the ends 0, 1 (Piegl & Tiller A3.6,
     # on iso-lines), one contraction per direction; rational ones by the quotient rule (A4.4)
-    x = np.concatenate([t, [0.0, 1.0]])
     A = np.empty((3, 3, N, 4, m, quads[0].dim + 1))
     rational = [q.is_rational for q in quads]
-    for (pu, pv, _, _, _), g in same_spaces(quads).items():
-        S0 = quads[g[0]]
-        Bu, Bv = (np.stack([BSpline.construct_fast(kn, np.eye(n), p)(x, k) for k in range(3)])
-                  for kn, n, p in ((S0.knots_u, S0.nu, pu), (S0.knots_v, S0.nv, pv)))
+    for (pu, pv, _, ku, kv), g in same_spaces(quads).items():
+        Bu, Bv = _edge_basis(ku, pu), _edge_basis(kv, pv)
         src = np.stack([quads[q].homogeneous for q in g])  # (G, nu, nv, 4)
         G, nu, nv, d = src.shape
         # edges v = 0, 1: (G, nu, d, l, e) at the ends in v, then t in u
@@ -1499,7 +1509,8 @@ def _measure(quads, sides, C, nC, order, mismatch, size) -> FillReport:
     ts = _side_measure_t()
     frames = [side.frame(ts) for side in sides]  # fill-oriented neighbour normals and forms
     nF, HF = np.concatenate([f[0] for f in frames]), np.concatenate([f[1] for f in frames])
-    B = np.concatenate([_jets(side.curve, ts, 1) for side in sides], axis=1)
+    B = evaluate_curves([side.curve for side in sides], ts, 1)  # (N, 2, m, 3), side by side
+    B = B.transpose(1, 0, 2, 3).reshape(2, -1, B.shape[-1])
     Pq = np.concatenate([P[:, 0], P[nxt, 1]], axis=1).reshape(-1, 3)
     nq = np.concatenate([nQ[:, 0], nQ[nxt, 1]], axis=1).reshape(-1, 3)
     Hq = np.concatenate([HQ[:, 0], HQ[nxt, 1]], axis=1).reshape(-1, 3, 3)
