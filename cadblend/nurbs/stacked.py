@@ -108,7 +108,7 @@ def evaluate_grids(surfaces: Sequence[BSplineSurface], u: np.ndarray, v: np.ndar
         src = np.stack([surfaces[q].homogeneous if rational else surfaces[q].poles for q in g])
         G, nu, nv, d = src.shape
         A = np.matmul(Bu, src.reshape(G, nu, nv * d)).reshape(G, u.size, nv, d)
-        H = np.einsum("jb,gibd->gijd", Bv, A)
+        H = np.matmul(Bv, A)  # (G, len(u), len(v), d)
         out[g] = H[..., :-1] / H[..., -1:] if rational else H
     return out
 
