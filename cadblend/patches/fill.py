@@ -174,22 +174,6 @@ def _unit(x: np.ndarray) -> np.ndarray:
     return x / np.where(n > 1e-300, n, 1.0)
 
 
-def _jets(c: BSplineCurve | list[BSplineCurve], t: np.ndarray, n: int = 0) -> np.ndarray:
-    """Points and derivatives up to order ``n`` of a curve: ``(n + 1, len(t), dim)``, or of a
-    list of non-rational curves of one degree and knot vector: ``(n + 1, len(t), r, dim)``. The
-    many small evaluations of this module's own (non-rational) splines go through scipy's
-    compiled B-spline evaluator."""
-    t = np.asarray(t, dtype=float)
-    if isinstance(c, list):
-        poles = np.concatenate([ci.poles for ci in c], axis=1)
-        b = BSpline.construct_fast(c[0].knots, poles, c[0].degree)
-        return np.stack([b(t, k) for k in range(n + 1)]).reshape(n + 1, t.size, len(c), -1)
-    if c.is_rational:
-        return c.derivatives(t, n)
-    b = BSpline.construct_fast(c.knots, c.poles, c.degree)
-    return np.stack([b(t, k) for k in range(n + 1)])
-
-
 @functools.lru_cache(maxsize=32)
 def _basis(p: int, spans: int) -> tuple[np.ndarray, BSpline]:
     """Knots and the basis (as one vector-valued spline) of degree ``p`` on uniform spans."""
@@ -302,20 +286,12 @@ class _Side:
 
     def frame(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Fill-oriented neighbour normals and second fundamental forms at curve parameters
-        (the neighbour's own ones are kept per side: the same parameters are asked for several
-        times, before and after the orientation is known; on the first miss every set of
-        ``_FRAME_SETS`` not yet known is evaluated with ``t``, in one call)."""
+        (the neighbour's own ones are kept per side: :func:`_read_sides` evaluates them at
+        every set of ``_PARAM_SETS`` at once; other parameters are evaluated when asked)."""
         t = np.asarray(t, dtype=float)
         key = t.tobytes()
         if key not in self.jets:
-            sets = [t] + [x for x in _FRAME_SETS
-                          if x.tobytes() not in self.jets and x.tobytes() != key]
-            st = [_params_at(self, x) for x in sets]
-            _, n, H = _jet(self.F, np.concatenate([x[0] for x in st]),
-                           np.concatenate([x[1] for x in st]))
-            cuts = np.cumsum([x.size for x in sets])[:-1]
-            for x, nx, Hx in zip(sets, np.split(n, cuts), np.split(H, cuts), strict=True):
-                self.jets[x.tobytes()] = (nx, Hx)
+            self.jets[key] = _jet(self.F, *_params_at(self, t))[1:]
         n, H = self.jets[key]
         return self.sign * n, self.sign * H
 
@@ -336,12 +312,10 @@ def _side_measure_t() -> np.ndarray:
     return np.concatenate([0.5 * t, 1 - 0.5 * t])
 
 
-#: the curve parameters every side's neighbour parameters are asked at: the midpoint (fill
-#: normals, the spoke, the centre), the reference map's samples and the measurement samples
+#: the curve parameters every side's neighbour parameters and frames are asked at: the midpoint
+#: (fill normals, the spoke, the centre), the reference map's samples and the measurement
+#: samples (all projected and evaluated at once, in :func:`_read_sides`)
 _PARAM_SETS = (np.array([0.5]), _REFERENCE_T, _side_measure_t())
-#: the curve parameters every side's frames are asked at: all of them (the measurement samples
-#: too: the neighbours are evaluated once, in :func:`_read_sides`)
-_FRAME_SETS = _PARAM_SETS
 
 
 def _mirror(x: np.ndarray) -> np.ndarray:
@@ -353,26 +327,23 @@ def _mirror(x: np.ndarray) -> np.ndarray:
 _MIRRORS = tuple(_mirror(x) for x in _PARAM_SETS)
 
 
-def _store_sets(side: _Side, sets: Sequence[np.ndarray], s: np.ndarray, w: np.ndarray) -> None:
-    """Keep the neighbour parameters ``(s, w)`` of the stacked parameter sets, split per set."""
+def _store_sets(store: dict, sets: Sequence[np.ndarray], *values: np.ndarray) -> None:
+    """Keep arrays of values at the stacked parameter sets in ``store``, split per set (keyed
+    by the set's bytes)."""
     cuts = np.cumsum([x.size for x in sets])[:-1]
-    for x, sx, wx in zip(sets, np.split(s, cuts), np.split(w, cuts), strict=True):
-        side.params[x.tobytes()] = (sx, wx)
+    for x, *parts in zip(sets, *(np.split(v, cuts) for v in values), strict=True):
+        store[x.tobytes()] = tuple(parts)
 
 
 def _params_at(side: _Side, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Neighbour parameters of the boundary points at ``t`` (Newton from the sampled ones; kept
-    per side, the same parameters are asked for several times: on the first miss every set of
-    ``_PARAM_SETS`` not yet known is projected with ``t``, in one call)."""
+    """Neighbour parameters of the boundary points at ``t`` (kept per side: :func:`_read_sides`
+    projects every set of ``_PARAM_SETS`` at once; other parameters, e.g. those of a fitted
+    normal field, by Newton from the sampled ones when asked)."""
     t = np.asarray(t, dtype=float)
     key = t.tobytes()
     if key not in side.params:
-        sets = [t] + [x for x in _PARAM_SETS
-                      if x.tobytes() not in side.params and x.tobytes() != key]
-        tt = np.concatenate(sets)
-        guess = np.interp(tt, _T, side.s), np.interp(tt, _T, side.w)
-        s, w, _ = project_to_surface(side.F, side.curve.evaluate(tt), guess)
-        _store_sets(side, sets, s, w)
+        guess = np.interp(t, _T, side.s), np.interp(t, _T, side.w)
+        side.params[key] = project_to_surface(side.F, side.curve.evaluate(t), guess)[:2]
     return side.params[key]
 
 
@@ -1063,7 +1034,7 @@ def _spokes(ref: _Reference, ideals: list[tuple[np.ndarray, ...]]) -> list[_Spok
     cons = [(0.0, 0, None, M), (0.0, 1, None, d0), (1.0, 0, None, np.broadcast_to(ref.C, (N, 3))),
             (1.0, 1, None, d1), (0.0, 2, nM, dd0n), (1.0, 2, nC, dd1n)]
     curves = _fit_projected(3, _SPANS, ts, P, cons)
-    s1 = _jets(curves, ts, 1)[1].transpose(1, 0, 2)  # (N, m, 3)
+    s1 = evaluate_curves(curves, ts, 1)[:, 1]  # (N, m, 3)
     Nid = _unit(D - (np.sum(D * s1, 2) / np.sum(s1 * s1, 2))[..., None] * s1)
     N0 = _unit(np.cross(d0, nM))
     N1 = _unit(np.cross(d1, ref.nC))
@@ -1194,7 +1165,7 @@ def _solve_quads(quad_edges: list[dict[str, _Edge]],
         )
     ab_ideal = np.einsum("emij,emj->emi", Gp[:, 2:], np.stack([e.ideal_d for e in es]))
     weights = [e.weight for e in es]
-    slope = np.swapaxes(_jets(_ab_fit(ab_ideal, ts, weights, ab), x01, 1)[1], 0, 1)
+    slope = evaluate_curves(_ab_fit(ab_ideal, ts, weights, ab), x01, 1)[:, 1]
     # the corners (c-edge, end), (g-edge, end) of every quad: (Q, corner, member, ...)
     ii = np.array([[names.index(e1), names.index(e2)] for (e1, _), (e2, _) in _CORNERS])
     jj = np.array([[t1, t2] for (_, t1), (_, t2) in _CORNERS])
@@ -1239,7 +1210,8 @@ def _solve_quads(quad_edges: list[dict[str, _Edge]],
     slopes[:, ii, jj] = xx.reshape(Q, 4, 2, 2)
     fits = _ab_fit(ab_ideal, ts, weights, ab, slopes.reshape(r, 2, 2))
     signs = np.array([e.sign for e in es])
-    a_min = np.min(_jets(fits, _FOLD_T)[0, :, :, 0] * signs, axis=0)  # a along each edge
+    a = evaluate_curves(fits, _FOLD_T)[:, 0, :, 0]  # a along each edge
+    a_min = np.min(a * signs[:, None], axis=1)
     for e, f, m in zip(es, fits, a_min, strict=True):
         e.ab_curve, e.a_min = f, float(m)
     return [dict(zip(keys, map(float, m), strict=True)) for m in mis]
@@ -1273,7 +1245,7 @@ def _cross_fields(quad_edges: list[dict[str, _Edge]]) -> list[dict[str, BSplineC
     for key, idx in groups.items():
         target, g = spaces[key], len(idx)
         x = target.greville()
-        ab = _jets([es[i][1].ab_curve for i in idx], x)[0]  # (n, g, 2)
+        ab = evaluate_curves([es[i][1].ab_curve for i in idx], x)[:, 0].transpose(1, 0, 2)
         NT = evaluate_curves([es[i][1].N for i in idx] + [es[i][1].T for i in idx], x)
         NT = NT[:, 0].transpose(1, 0, 2)  # (n, 2 g, dim)
         V = ab[:, :, :1] * NT[:, :g] + ab[:, :, 1:] * NT[:, g:]  # (n, g, dim)
@@ -1308,7 +1280,7 @@ def _second_fields(quad_edges: list[dict[str, _Edge]], d: list[dict[str, BSpline
     cons = [(float(end), i, J[i][:, oi[end], oe[end]].reshape(r, -1))
             for end in (0, 1) for i in (0, 1)]
     first = _fit_constrained(5, _SPANS, ts, Y, cons, weights)
-    second = np.moveaxis(_jets(first, x01, 2)[2], 1, 0).reshape(Q, ne, 2, -1)
+    second = evaluate_curves(first, x01, 2)[:, 2].reshape(Q, ne, 2, -1)
     extra = [(float(end), 2,
               (0.5 * (second[:, :, end] + second[:, oi[end], oe[end]])).reshape(r, -1))
              for end in (0, 1)]
@@ -1398,15 +1370,12 @@ def _read_sides(curves: list[BSplineCurve], surfaces: list[BSplineSurface],
              np.stack([np.interp(tt, _T, x.w) for x in sides]))
     su, sw, _, D = project_to_surfaces(Fs, np.stack([c.curve.evaluate(tt) for c in sides]),
                                        guess, jets=True)
-    for side, a, b in zip(sides, su, sw, strict=True):
-        _store_sets(side, _PARAM_SETS, a, b)
     # the frames at every parameter set, from the projection's derivative tables there
     n, H = _forms(D)
     n, H = n.reshape(len(sides), tt.size, 3), H.reshape(len(sides), tt.size, 3, 3)
-    cuts = np.cumsum([x.size for x in _PARAM_SETS])[:-1]
-    for side, ns, Hs in zip(sides, n, H, strict=True):
-        for x, nx, Hx in zip(_PARAM_SETS, np.split(ns, cuts), np.split(Hs, cuts), strict=True):
-            side.jets[x.tobytes()] = (nx, Hx)
+    for side, a, b, ns, Hs in zip(sides, su, sw, n, H, strict=True):
+        _store_sets(side.params, _PARAM_SETS, a, b)
+        _store_sets(side.jets, _PARAM_SETS, ns, Hs)
     return sides
 
 
