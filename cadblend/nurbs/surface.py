@@ -118,31 +118,6 @@ class BSplineSurface(_Spline):
             _check_periodic(self.knots_v, pv, self.homogeneous.swapaxes(0, 1), f"{name} (v)")
 
     @classmethod
-    def _trusted(
-        cls,
-        degree_u: int,
-        degree_v: int,
-        knots_u: np.ndarray,
-        knots_v: np.ndarray,
-        poles: np.ndarray,
-        weights: np.ndarray | None = None,
-        fidelity: Fidelity | None = None,
-    ) -> BSplineSurface:
-        """A clamped (non-periodic) surface from arrays the caller already knows to be valid
-        (float knot vectors of the right lengths, non-decreasing; finite float poles ``(nu, nv,
-        dim)``; positive weights ``(nu, nv)``), without the checks of the public constructor.
-        The arrays are kept as they are (not copied)."""
-        S = cls.__new__(cls)
-        S.degree_u, S.degree_v = int(degree_u), int(degree_v)
-        S.knots_u, S.knots_v = knots_u, knots_v
-        S.poles, S.weights = poles, weights
-        S.periodic_u = S.periodic_v = False
-        S.fidelity = fidelity if fidelity is not None else Fidelity()
-        S._Pw = None
-        S._fast = None
-        return S
-
-    @classmethod
     def _from_homogeneous(
         cls,
         pu: int,

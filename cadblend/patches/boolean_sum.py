@@ -32,7 +32,6 @@ from scipy.interpolate import BSpline
 from .. import tolerance
 from ..errors import ExactnessError, GeometryError, InputError
 from ..nurbs import BSplineCurve, BSplineSurface
-from ..nurbs.basis import _check_knots
 from ..nurbs.stacked import evaluate_curves, homogeneous_tables
 from .spline_space import SplineSpace, product, union
 
@@ -405,13 +404,6 @@ def _sum_surface(U: Direction, V: Direction, N: np.ndarray, name: str) -> BSplin
         Dv = np.ones(N.shape[1]) if V.den is None else V.den
         W = np.outer(Du, Dv)
         N = N / W[..., None]
-    # the spaces' knot vectors (checked once each, then cached) and finite poles, positive
-    # weights: the arrays are valid and the surface is made without the constructor's copies
-    if (N.ndim == 3 and N.shape[:2] == (su.n, sv.n) and 1 <= N.shape[2] <= 4
-            and np.isfinite(N).all() and (W is None or W.min() > 0)):
-        ku = _check_knots(su.knots, su.degree, su.n, f"{name} (u knots)")
-        kv = _check_knots(sv.knots, sv.degree, sv.n, f"{name} (v knots)")
-        return BSplineSurface._trusted(su.degree, sv.degree, ku, kv, N, W)
     return BSplineSurface(su.degree, sv.degree, su.knots, sv.knots, N, W, name=name)
 
 
