@@ -35,6 +35,7 @@ This module never imports OCP.
 
 from __future__ import annotations
 
+import abc
 import math
 from collections.abc import Callable
 from fractions import Fraction
@@ -75,7 +76,7 @@ def _permute_coefficients(c: np.ndarray, perm: tuple[int, int, int]) -> np.ndarr
     return c[_position(src[:, 0], src[:, 1], d)]
 
 
-class TriangleBFunction:
+class TriangleBFunction(abc.ABC):
     """A B-function on the triangle (Lakså Def. 13.1): ``B(u, v, w) = (B_0, B_1, B_2)``.
 
     Attributes:
@@ -104,8 +105,10 @@ class TriangleBFunction:
         P = barycentric(u, v, w, where=self.name)
         return self.jets(P, int(n))
 
-    def jets(self, P: np.ndarray, n: int) -> np.ndarray:  # pragma: no cover - abstract
-        raise NotImplementedError
+    @abc.abstractmethod
+    def jets(self, P: np.ndarray, n: int) -> np.ndarray:
+        """``D_d1^i D_d2^j B_k`` for ``i, j <= n`` at barycentric points ``P``: ``(3, n+1,
+        n+1, m)`` (each B-function kind implements it)."""
 
     def bernstein(self) -> tuple[np.ndarray, np.ndarray | None]:
         """Exact triangle-Bernstein form: numerators ``(3, N_p)`` and a common denominator
