@@ -67,28 +67,7 @@ class FrontEnd:
             obj = obj.to_bspline()
             if isinstance(obj, BSplineSurface):
                 return obj
-        occ = self._occ()
-        from OCP.TopAbs import TopAbs_FACE
-        from OCP.TopoDS import TopoDS_Face, TopoDS_Shape
-
-        s = occ.compat.unwrap(obj)
-        if isinstance(s, TopoDS_Face) or occ.convert.looks_like_surface(obj):
-            return s
-        if isinstance(s, TopoDS_Shape):
-            s = occ.compat.downcast(s)
-            kind = type(s).__name__.replace("TopoDS_", "")
-            n = occ.validation.count(s, TopAbs_FACE)
-            raise InputError(
-                f"{what}: got a {kind} with {n} faces, not one surface; pass a BSplineSurface, a "
-                "BlendingSurface or a single face (e.g. one of its .Faces()); to make a solid "
-                "of surfaces use solid(...)")
-        from OCP.Geom import Geom_Surface
-
-        if isinstance(s, Geom_Surface):
-            return s
-        kind = type(obj).__name__
-        raise InputError(f"{what}: cannot make a face of a {kind}; pass a BSplineSurface, a "
-                         "BlendingSurface (or anything with .to_bspline()) or a face")
+        return self._occ().shapes.one_surface(obj, what)
 
     def edge(self, curve: BSplineCurve) -> Any:
         """A host ``Edge`` of a cadblend curve (exact)."""

@@ -52,10 +52,10 @@ from . import compat
 from .convert import looks_like_surface, surface_from, to_geom
 from .self_intersection import check_self_intersection
 from .tessellation import diagonal
-from .validation import free_edges, validate, volume
+from .validation import count, free_edges, validate, volume
 
-__all__ = ["to_edge", "to_wire", "to_face", "sew", "SewReport", "make_solid", "thicken",
-           "shapes_of", "shape_of", "faces_of"]
+__all__ = ["to_edge", "to_wire", "to_face", "one_surface", "sew", "SewReport", "make_solid",
+           "thicken", "shapes_of", "shape_of", "faces_of"]
 
 
 # --------------------------------------------------------------------------------------------
@@ -169,6 +169,33 @@ def shapes_of(obj: Any, what: str = "shape", *, sew_patchsets: bool = True
     if s.IsNull():
         raise InputError(f"{what}: the shape is null (empty)")
     return [s]
+
+
+def one_surface(obj: Any, what: str) -> Any:
+    """The one surface behind a host object a user passes as a surface: a ``TopoDS_Face`` (a
+    CadQuery/build123d face unwrapped), a ``Geom_Surface``, or anything that looks like a
+    :class:`BSplineSurface`, returned as it is.
+
+    Raises:
+        InputError: a shape with several faces (or none), or an object that is no surface; the
+            message names ``what``, the kind of object and what to pass instead.
+    """
+    s = compat.unwrap(obj)
+    if isinstance(s, TopoDS_Face) or looks_like_surface(obj):
+        return s
+    if isinstance(s, TopoDS_Shape):
+        s = compat.downcast(s)
+        kind = type(s).__name__.replace("TopoDS_", "")
+        n = count(s, TopAbs_FACE)
+        raise InputError(
+            f"{what}: got a {kind} with {n} faces, not one surface; pass a BSplineSurface, a "
+            "BlendingSurface or a single face (e.g. one of its .Faces()); to make a solid "
+            "of surfaces use solid(...)")
+    if isinstance(s, Geom_Surface):
+        return s
+    raise InputError(f"{what}: cannot make a face of a {type(obj).__name__}; pass a "
+                     "BSplineSurface, a BlendingSurface (or anything with .to_bspline()) or a "
+                     "face")
 
 
 def shape_of(obj: Any, what: str = "shape") -> TopoDS_Shape:
