@@ -171,6 +171,13 @@ def test_math_modules_name_neither_occ_nor_ocp():
     assert not bad, f"math modules importing the OCC side: {bad}"
 
 
+def test_the_shared_front_end_reaches_ocp_only_through_the_adapter():
+    """``cadblend._frontend`` (what ``cadblend.cq`` and ``cadblend.bd`` share) may call the OCC
+    adapter but imports no OCP module itself: host shapes are unwrapped in ``cadblend.occ``."""
+    hits = sorted(t for t in _imported_names("cadblend._frontend") if t.split(".")[0] == "OCP")
+    assert not hits, f"cadblend._frontend imports {hits}"
+
+
 def test_math_modules_load_no_ocp():
     code = textwrap.dedent(f"""
         import importlib, json, sys
